@@ -1,0 +1,1 @@
+//! Cohesive beam stiffness (helper B).

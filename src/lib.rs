@@ -1,0 +1,27 @@
+//! GrindingContact: a discrete-element model of the contact between a grinding wheel and the
+//! workpiece in surface grinding.
+//!
+//! The pipeline, in order (each stage in its own module; a stage never calls a later one):
+//! [`wheel`] (designation -> bulk properties), [`geometry`] (the modelled slice),
+//! [`packing`] (numerical sintering, bonding, shrink), [`body`] (elements and beams),
+//! [`calibration`] (beam micro-parameters), [`dressing`] (surface topography),
+//! [`contact`] (grit-workpiece law and detection), [`solvers`] (static and explicit
+//! equilibrium), [`model`] (one wheel through the stages), [`ensemble`] (random wheels),
+//! [`validation`] (the paper's cases). SI units throughout; conversions live in [`units`].
+
+pub mod body;
+pub mod calibration;
+pub mod contact;
+pub mod dressing;
+pub mod ensemble;
+pub mod error;
+pub mod geometry;
+pub mod model;
+pub mod packing;
+pub mod parameters;
+pub mod solvers;
+pub mod units;
+pub mod validation;
+pub mod wheel;
+
+pub use error::{Error, Result};

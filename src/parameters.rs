@@ -1,0 +1,319 @@
+//! Every parameter of the model, with its one default.
+//!
+//! Each field's doc comment gives its meaning, its unit (SI) and its default, and the paper's
+//! equation or table it comes from. The defaults describe the validation case A46I8V-M-10
+//! (paper Table 1 and Table 3); the FMU's start values and the CLI's defaults are read from
+//! here, never written again.
+
+use serde::{Deserialize, Serialize};
+
+/// All parameters of one model (one wheel, its dressing, the process and the solver).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct ModelParameters {
+    /// The wheel: designation and bulk-property overrides.
+    pub wheel: WheelParameters,
+    /// The modelled slice of the wheel.
+    pub geometry: GeometryParameters,
+    /// The numerical sintering that builds the wheel body.
+    pub packing: PackingParameters,
+    /// The single-point dressing that makes the surface.
+    pub dressing: DressingParameters,
+    /// Process kinematics and machine.
+    pub process: ProcessParameters,
+    /// The grit-workpiece contact law.
+    pub contact: ContactParameters,
+    /// The equilibrium solver.
+    pub solver: SolverParameters,
+    /// The ensemble of random wheels.
+    pub ensemble: EnsembleParameters,
+}
+
+/// The wheel designation and optional overrides of the bulk properties it implies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WheelParameters {
+    /// ISO 525 designation (abrasive, mesh, grade, structure, bond), e.g. `A46I8V`.
+    /// Default `A46I8V`.
+    pub designation: String,
+    /// Young's modulus E_s of the wheel [Pa]; `None` takes it from the grade table
+    /// (`wheel::grade`, through paper Table 1: I -> 32 GPa, K -> 43 GPa). Default `None`.
+    pub young_modulus: Option<f64>,
+    /// Poisson's ratio nu_s of the wheel [-]. Default 0.2 (paper Table 1).
+    pub poisson_ratio: f64,
+    /// Bulk density of the wheel [kg/m^3]; `None` estimates it from V_g (see
+    /// `wheel::properties`). Default 1854 (A46I8V, paper Table 1).
+    pub density: Option<f64>,
+    /// Half-range mu_g of the uniform grain-size distribution [m]; `None` takes Eq. 7 with the
+    /// neighbouring FEPA grits. Default `None`.
+    pub grain_size_half_range: Option<f64>,
+}
+
+impl Default for WheelParameters {
+    fn default() -> Self {
+        Self {
+            designation: "A46I8V".to_string(),
+            young_modulus: None,
+            poisson_ratio: 0.2,
+            density: Some(1854.0),
+            grain_size_half_range: None,
+        }
+    }
+}
+
+/// The modelled slice: a circular segment of the wheel (paper Fig. 2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GeometryParameters {
+    /// Wheel diameter d_s after dressing [m]. Default 0.300 (paper Table 1).
+    pub wheel_diameter: f64,
+    /// Axial width b_s of the slice [m]; `None` takes `SLICE_WIDTH_IN_GRAINS * d_g`.
+    /// Default 2.24e-3 (A46I8V, paper Table 1).
+    pub slice_width: Option<f64>,
+    /// Height h_s of the cutting plane above the bottom point A [m]. Default 5.1e-3
+    /// (paper Table 1, from the FEM stress analysis of paper Fig. 3).
+    pub slice_height: f64,
+}
+
+/// Both slices of paper Table 1 are 6.8 grain diameters wide (2.24/0.330, 1.7/0.253):
+/// the width used when the user gives none.
+pub const SLICE_WIDTH_IN_GRAINS: f64 = 6.8;
+
+impl Default for GeometryParameters {
+    fn default() -> Self {
+        Self { wheel_diameter: 0.300, slice_width: Some(2.24e-3), slice_height: 5.1e-3 }
+    }
+}
+
+/// Numerical sintering (paper Section 3.1, ref. [21]): dense random packing, bonding, shrink.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PackingParameters {
+    /// Seed of the random wheel (packing, bond-fracture release, fracture term). Default 1.
+    pub seed: u64,
+    /// Radial margin packed beyond d_s/2 and above the cutting plane, in mean grain
+    /// diameters, cut away afterwards so that no wall effect reaches the model [-]. Default 1.5.
+    pub margin_in_grains: f64,
+    /// Two elements of the dense packing are bonded when their gap is below this fraction of
+    /// the sum of their radii [-]. Default 0.01.
+    pub bond_tolerance: f64,
+}
+
+impl Default for PackingParameters {
+    fn default() -> Self {
+        Self { seed: 1, margin_in_grains: 1.5, bond_tolerance: 0.01 }
+    }
+}
+
+/// How the fracture amplitude h_f of Chen and Rowe (paper Eq. 2) is read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FractureAmplitudeRule {
+    /// h_f = A_d u_d / (4 f_d), Eq. 2 as printed.
+    AsPrinted,
+    /// h_f = A_d / (4 f_d u_d): the overlap divides, so that more overlap gives a smoother
+    /// surface (paper Section 4.3, Fig. 13). See docs/MODEL.md for the numbers of both.
+    OverlapDivides,
+}
+
+/// Single-point dressing (paper Section 3.3, Eqs. 1-4, 12-14; Table 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DressingParameters {
+    /// Dressing depth of cut a_d [m]. Default 20e-6 (paper Table 1).
+    pub depth: f64,
+    /// Dressing feed f_d [m per wheel revolution]. Default 0.4e-3 (medium, paper Table 1).
+    pub feed: f64,
+    /// Dressing overlap u_d [-]; `None` takes b_d / f_d (which reproduces the 1/2/4 of
+    /// paper Table 1). Default `None`.
+    pub overlap: Option<f64>,
+    /// Dresser tip radius rho_d [m]. Default 4.06e-3 (paper Table 1).
+    pub tip_radius: f64,
+    /// Dresser width b_d [m]. Default 0.8e-3 (paper Table 1).
+    pub width: f64,
+    /// Mean grain dimension d_b removed by bond fracture (Malkin, Eq. 3) [m]; `None` with
+    /// `measured_grain_density` derives it from Eq. 3; both `None` releases no grain.
+    /// Default 243e-6 (A46I8V medium, paper Table 1).
+    pub bond_fracture_depth: Option<f64>,
+    /// Measured dynamic grain density G_dyn [1/m^2], used through Eq. 3 only when
+    /// `bond_fracture_depth` is `None`. Default `None`.
+    pub measured_grain_density: Option<f64>,
+    /// Keep the helix shift f_d phi / (2 pi) of the dresser path at the angular position phi
+    /// of a grain (the paper ignores it). Default true.
+    pub helix_shift: bool,
+    /// Reading of Eq. 2. Default [`FractureAmplitudeRule::OverlapDivides`].
+    pub fracture_rule: FractureAmplitudeRule,
+}
+
+impl Default for DressingParameters {
+    fn default() -> Self {
+        Self {
+            depth: 20e-6,
+            feed: 0.4e-3,
+            overlap: None,
+            tip_radius: 4.06e-3,
+            width: 0.8e-3,
+            bond_fracture_depth: Some(243e-6),
+            measured_grain_density: None,
+            helix_shift: true,
+            fracture_rule: FractureAmplitudeRule::OverlapDivides,
+        }
+    }
+}
+
+/// Process kinematics and the machine (paper Table 1, Eqs. 18, 23, 24).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProcessParameters {
+    /// Cutting speed v_s [m/s]. Default 24 (paper Table 1).
+    pub cutting_speed: f64,
+    /// Work speed v_w [m/s]. Default 0.5 (paper Table 1).
+    pub work_speed: f64,
+    /// Machine-wheel-workpiece stiffness per unit width k_m [N/m^2] (Eq. 24). Default 2.2e9
+    /// (2.2 N/(mm um): reproduces every l_g of paper Table 3 within 1%).
+    pub machine_stiffness: f64,
+    /// Whether a_e = a - F_n' / k_m (Eq. 24); otherwise a_e = a. Default true.
+    pub use_machine_stiffness: bool,
+    /// Maximum uncut chip thickness h_cu,MAX [m]; `None` computes Eq. 18 from
+    /// `grit_spacing`. Default 0.39e-6 (A46I8V M-10, paper Table 1).
+    pub max_uncut_chip_thickness: Option<f64>,
+    /// Mean distance L between surface grits along the cutting direction [m], for Eq. 18.
+    /// Default 2.1e-3 (the mean L that Eq. 18 gives for the A46I8V cases of Table 1).
+    pub grit_spacing: f64,
+}
+
+impl Default for ProcessParameters {
+    fn default() -> Self {
+        Self {
+            cutting_speed: 24.0,
+            work_speed: 0.5,
+            machine_stiffness: 2.2e9,
+            use_machine_stiffness: true,
+            max_uncut_chip_thickness: Some(0.39e-6),
+            grit_spacing: 2.1e-3,
+        }
+    }
+}
+
+/// Which grits take part on the A-B side (MODEL.md section 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CuttingArcReading {
+    /// Grits whose peak lies within a_e of the tip of the deepest grit (adopted).
+    DeepestTip,
+    /// Grits whose peak lies within a_e of the workpiece face.
+    WorkpieceFace,
+}
+
+/// The grit-workpiece contact law (Shaw's hardness analogy, Eqs. 19-22, 27).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContactParameters {
+    /// Cutting-edge sharpness radius rho_s [m]. Default 29e-6 (A46I8V, paper Section 4.1).
+    pub sharpness_radius: f64,
+    /// Standard deviation of rho_s from grit to grit [m]; 0 gives every grit rho_s, as the
+    /// paper. Default 0.
+    pub sharpness_std: f64,
+    /// Effective yield stress sigma_y of the workpiece [Pa]; `None` evaluates Johnson-Cook
+    /// (Eq. 27) from `johnson_cook`. Default 810e6 (paper Section 4.2).
+    pub yield_stress: Option<f64>,
+    /// Johnson-Cook state, used when `yield_stress` is `None`.
+    pub johnson_cook: JohnsonCookState,
+    /// Which grits take part on the A-B side. Default [`CuttingArcReading::DeepestTip`].
+    pub cutting_arc: CuttingArcReading,
+    /// Damping coefficient c of the contact (Eq. 22, made dimensionally sound as
+    /// 2 c sqrt(k_c M_iw)); explicit solver only, it does not change the equilibrium [-].
+    /// Default 0.5.
+    pub damping: f64,
+}
+
+impl Default for ContactParameters {
+    fn default() -> Self {
+        Self {
+            sharpness_radius: 29e-6,
+            sharpness_std: 0.0,
+            yield_stress: Some(810e6),
+            johnson_cook: JohnsonCookState::default(),
+            cutting_arc: CuttingArcReading::DeepestTip,
+            damping: 0.5,
+        }
+    }
+}
+
+/// Inputs of the Johnson-Cook yield stress of paper Eq. 27 (tool-steel constants as printed:
+/// A = 1860 MPa, B = 477 MPa, n = 0.18, C = 0.012, T_room = 280 K, T_melt = 1763 K, m = 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JohnsonCookState {
+    /// Plastic strain epsilon_p [-]. Default 1.0.
+    pub plastic_strain: f64,
+    /// Plastic strain rate [1/s]. Default 1e5.
+    pub strain_rate: f64,
+    /// Reference strain rate [1/s]. Default 1.0.
+    pub reference_strain_rate: f64,
+    /// Temperature T [K]. Default 950 (paper Section 4.2).
+    pub temperature: f64,
+}
+
+impl Default for JohnsonCookState {
+    fn default() -> Self {
+        Self { plastic_strain: 1.0, strain_rate: 1e5, reference_strain_rate: 1.0, temperature: 950.0 }
+    }
+}
+
+/// Which solver finds the balanced state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SolverKind {
+    /// Sparse factorisation of the beam network, then a small nonlinear contact problem.
+    Static,
+    /// Damped velocity-Verlet time stepping (the paper's way; the reference).
+    Explicit,
+}
+
+/// The equilibrium solver (MODEL.md section 7).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolverParameters {
+    /// Solver. Default [`SolverKind::Static`].
+    pub kind: SolverKind,
+    /// Relative force residual |F - sum f_n| / F at which the state counts as balanced [-].
+    /// Default 1e-6.
+    pub tolerance: f64,
+    /// Explicit solver: largest number of time steps. Default 2,000,000.
+    pub max_steps: u64,
+    /// Explicit solver: fraction of the critical time step used [-]. Default 0.5.
+    pub time_step_fraction: f64,
+    /// Explicit solver: global damping ratio of the lowest modes [-]. Default 0.05.
+    pub damping_ratio: f64,
+}
+
+impl Default for SolverParameters {
+    fn default() -> Self {
+        Self {
+            kind: SolverKind::Static,
+            tolerance: 1e-6,
+            max_steps: 2_000_000,
+            time_step_fraction: 0.5,
+            damping_ratio: 0.05,
+        }
+    }
+}
+
+/// The ensemble of random wheels that every result is averaged over (paper Section 4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnsembleParameters {
+    /// Number of random wheels [-]. Default 4 (as the paper).
+    pub wheels: u32,
+}
+
+impl Default for EnsembleParameters {
+    fn default() -> Self {
+        Self { wheels: 4 }
+    }
+}
+
+/// The process loads: what changes at every FMU communication step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Loads {
+    /// Specific normal force F_n' [N/m]. Default 9.3e3 (9.3 N/mm, A46I8V-M-10).
+    pub normal_force: f64,
+    /// Specific tangential force F_t' [N/m]; mu = F_t' / F_n'. Default 5.115e3 (mu 0.55).
+    pub tangential_force: f64,
+    /// Set depth of cut a [m]. Default 10e-6 (A46I8V-M-10).
+    pub set_depth: f64,
+}
+
+impl Default for Loads {
+    fn default() -> Self {
+        Self { normal_force: 9.3e3, tangential_force: 9.3e3 * 0.55, set_depth: 10e-6 }
+    }
+}
