@@ -1,0 +1,485 @@
+//! The balanced state of the workpiece block against the surface grits (paper Sections 3.4,
+//! 3.4.1; MODEL.md sections 6-7), solved on the grits near the contact.
+//!
+//! The wheel enters only through its compliance at the grit peaks: the displacement of every
+//! candidate peak under a unit load on one grit (a column, from the static solver). The
+//! unknowns are the grit forces and the level w of the workpiece face. Iteration: displace
+//! the peaks by the current forces; find w so that the grit reactions carry the applied force;
+//! take the new forces; repeat until they no longer change. Every iteration starts from the
+//! unloaded wheel, so the result depends on the loads only, never on what was solved before.
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use super::law::{shaw_force, tip_overloaded};
+use crate::error::{Error, Result};
+use crate::parameters::CuttingArcReading;
+
+/// A surface grit that may touch the workpiece.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Candidate {
+    /// Peak position in the spun, unloaded wheel [m] (frame of [`crate::body`]).
+    pub peak: Vector3<f64>,
+    /// y_p: radial depth of the peak below the d_s cylinder (Eq. 12) [m].
+    pub depth: f64,
+    /// rho_s: cutting-edge radius [m].
+    pub sharpness: f64,
+}
+
+/// Displacement of every candidate's peak under a unit load on one grit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GritColumn {
+    /// Under a unit normal force on the grit's peak (1 N towards the wheel, -y) [m/N].
+    pub normal: Vec<Vector3<f64>>,
+    /// Under a unit tangential force on the grit's peak (1 N along -z) [m/N].
+    pub tangential: Vec<Vector3<f64>>,
+}
+
+/// The wheel's compliance at the candidate peaks.
+pub trait Compliance {
+    /// Makes the columns of the listed candidates available (computing them if needed).
+    /// The values must not depend on which columns were computed before or together.
+    fn ensure_columns(&mut self, candidates: &[usize]) -> Result<()>;
+    /// The column of a candidate, if available. A rigid wheel has none.
+    fn column(&self, candidate: usize) -> Option<&GritColumn>;
+    /// Whether the wheel is rigid (no column is ever needed).
+    fn is_rigid(&self) -> bool {
+        false
+    }
+}
+
+/// A rigid wheel: grits do not move under load. The baseline of MODEL.md section 9.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RigidWheel;
+
+impl Compliance for RigidWheel {
+    fn ensure_columns(&mut self, _: &[usize]) -> Result<()> {
+        Ok(())
+    }
+    fn column(&self, _: usize) -> Option<&GritColumn> {
+        None
+    }
+    fn is_rigid(&self) -> bool {
+        true
+    }
+}
+
+/// What the contact needs to know of the process, for one load case.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactSettings {
+    /// Applied normal force on the slice, F_n' b_s [N].
+    pub normal_force: f64,
+    /// mu = F_t' / F_n' (Eq. 19) [-].
+    pub force_ratio: f64,
+    /// sigma_y [Pa].
+    pub yield_stress: f64,
+    /// a_e [m].
+    pub effective_depth: f64,
+    /// h_cu,MAX [m].
+    pub max_uncut_chip_thickness: f64,
+    /// Which grits take part on the A-B side.
+    pub cutting_arc: CuttingArcReading,
+    /// Relative change of the grit forces at which the iteration stops [-].
+    pub tolerance: f64,
+    /// Largest number of iterations.
+    pub max_iterations: usize,
+}
+
+/// One grit in contact.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GritContact {
+    /// Index into the candidates.
+    pub candidate: usize,
+    /// Loaded peak position along z [m].
+    pub z: f64,
+    /// Penetration delta (Eq. 15 on A'-A, Eq. 16 on A-B) [m].
+    pub penetration: f64,
+    /// Normal force f_n = f_c (Eq. 21) [N].
+    pub force: f64,
+    /// Whether the grit is on the A-B side (the cutting arc, z > 0).
+    pub cutting_arc: bool,
+}
+
+/// The balanced state.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Equilibrium {
+    /// Level w of the workpiece face (the finished surface), along y [m].
+    pub face: f64,
+    /// The grits in contact, in candidate order.
+    pub contacts: Vec<GritContact>,
+    /// Displacement of every candidate's peak from the spun, unloaded state [m].
+    pub displacement: Vec<Vector3<f64>>,
+    /// l_c = z_max - z_min over the grits in contact [m].
+    pub contact_length: f64,
+    /// delta_MAX: largest penetration on the A'-A side [m].
+    pub peak_penetration: f64,
+    /// max(|sum f - F|, sum |f_next - f|) / F [-].
+    pub residual: f64,
+    /// Iterations used.
+    pub iterations: usize,
+    /// Whether the residual reached the tolerance.
+    pub converged: bool,
+    /// Whether a penetration went beyond the spherical tip (delta > rho_s).
+    pub tip_overloaded: bool,
+}
+
+/// The loaded state of the peaks for given forces.
+struct Peaks {
+    y: Vec<f64>,
+    z: Vec<f64>,
+}
+
+/// Grit forces for a loaded state of the peaks, and the face level that balances them.
+struct Reaction {
+    face: f64,
+    forces: Vec<f64>,
+    penetrations: Vec<f64>,
+    cutting_arc: Vec<bool>,
+    peak_penetration: f64,
+}
+
+/// Solves the balanced state of `candidates` under `settings`.
+pub fn solve(
+    candidates: &[Candidate],
+    compliance: &mut dyn Compliance,
+    settings: &ContactSettings,
+) -> Result<Equilibrium> {
+    let n = candidates.len();
+    let total = settings.normal_force;
+    if !(total.is_finite() && total >= 0.0) {
+        return Err(Error::out_of_range("normal_force_n", total, "0 <= value"));
+    }
+    if total == 0.0 {
+        return Ok(Equilibrium {
+            face: f64::INFINITY,
+            contacts: Vec::new(),
+            displacement: vec![Vector3::zeros(); n],
+            contact_length: 0.0,
+            peak_penetration: 0.0,
+            residual: 0.0,
+            iterations: 0,
+            converged: true,
+            tip_overloaded: false,
+        });
+    }
+    let mut forces = vec![0.0; n];
+    let mut relaxation = 1.0;
+    let mut previous_change = f64::INFINITY;
+    let mut growing = 0;
+    let mut iterations = 0;
+    let mut converged = false;
+    let mut change = f64::INFINITY;
+    while iterations < settings.max_iterations {
+        iterations += 1;
+        let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio);
+        let reaction = react(candidates, &peaks, settings)?;
+        if !compliance.is_rigid() {
+            let missing: Vec<usize> = (0..n)
+                .filter(|&j| reaction.forces[j] > 0.0 && compliance.column(j).is_none())
+                .collect();
+            if !missing.is_empty() {
+                compliance.ensure_columns(&missing)?;
+            }
+        }
+        change = forces.iter().zip(&reaction.forces).map(|(a, b)| (a - b).abs()).sum::<f64>();
+        if change <= settings.tolerance * total {
+            forces = reaction.forces;
+            converged = true;
+            break;
+        }
+        // Halve the step when the change stops shrinking (discrete contact-set switches).
+        if change >= previous_change {
+            growing += 1;
+            if growing >= 3 {
+                relaxation = (relaxation * 0.5_f64).max(1.0 / 64.0);
+                growing = 0;
+            }
+        } else {
+            growing = 0;
+        }
+        previous_change = change;
+        for (f, g) in forces.iter_mut().zip(&reaction.forces) {
+            *f += relaxation * (g - *f);
+        }
+        if compliance.is_rigid() {
+            // A rigid wheel is balanced by the first reaction.
+            converged = true;
+            break;
+        }
+    }
+    let _ = change;
+    // Report the state the final forces produce, and how far it is from them.
+    let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio);
+    let reaction = react(candidates, &peaks, settings)?;
+    let mismatch: f64 = forces.iter().zip(&reaction.forces).map(|(a, b)| (a - b).abs()).sum();
+    let carried: f64 = reaction.forces.iter().sum();
+    let residual = ((carried - total).abs()).max(mismatch) / total;
+    let converged = converged && residual <= settings.tolerance.max(1e-12) * 10.0;
+
+    let displacement = peak_displacements(candidates.len(), compliance, &forces, settings.force_ratio);
+    let mut contacts = Vec::new();
+    let mut overloaded = false;
+    for j in 0..n {
+        if reaction.forces[j] > 0.0 {
+            overloaded |= tip_overloaded(reaction.penetrations[j], candidates[j].sharpness);
+            contacts.push(GritContact {
+                candidate: j,
+                z: peaks.z[j],
+                penetration: reaction.penetrations[j],
+                force: reaction.forces[j],
+                cutting_arc: reaction.cutting_arc[j],
+            });
+        }
+    }
+    let (z_min, z_max) = contacts
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.z), hi.max(c.z)));
+    let contact_length = if contacts.is_empty() { 0.0 } else { z_max - z_min };
+    Ok(Equilibrium {
+        face: reaction.face,
+        contacts,
+        displacement,
+        contact_length,
+        peak_penetration: reaction.peak_penetration,
+        residual,
+        iterations,
+        converged,
+        tip_overloaded: overloaded,
+    })
+}
+
+/// Displacement of every peak from the spun state under the grit forces.
+fn peak_displacements(
+    n: usize,
+    compliance: &dyn Compliance,
+    forces: &[f64],
+    force_ratio: f64,
+) -> Vec<Vector3<f64>> {
+    let mut displacement = vec![Vector3::zeros(); n];
+    for (j, &f) in forces.iter().enumerate() {
+        if f == 0.0 {
+            continue;
+        }
+        if let Some(column) = compliance.column(j) {
+            for i in 0..n {
+                displacement[i] += f * (column.normal[i] + force_ratio * column.tangential[i]);
+            }
+        }
+    }
+    displacement
+}
+
+fn loaded_peaks(
+    candidates: &[Candidate],
+    compliance: &dyn Compliance,
+    forces: &[f64],
+    force_ratio: f64,
+) -> Peaks {
+    let displacement = peak_displacements(candidates.len(), compliance, forces, force_ratio);
+    Peaks {
+        y: candidates.iter().zip(&displacement).map(|(c, d)| c.peak.y + d.y).collect(),
+        z: candidates.iter().zip(&displacement).map(|(c, d)| c.peak.z + d.z).collect(),
+    }
+}
+
+/// The A'-A and A-B reactions for a face level w (Eqs. 15-17, 21).
+struct Arc<'a> {
+    candidates: &'a [Candidate],
+    peaks: &'a Peaks,
+    settings: &'a ContactSettings,
+    /// Candidates on the finished side (z <= 0).
+    finished: Vec<usize>,
+    /// Candidates on the cutting arc (z > 0).
+    cutting: Vec<usize>,
+    /// Loaded peak level of the deepest A'-A grit.
+    deepest_level: f64,
+    /// y_p of the deepest A'-A grit.
+    deepest_depth: f64,
+}
+
+impl Arc<'_> {
+    /// Whether cutting-arc grit k takes part for face level w.
+    fn in_band(&self, k: usize, face: f64) -> bool {
+        let level = match self.settings.cutting_arc {
+            CuttingArcReading::DeepestTip => self.deepest_level,
+            CuttingArcReading::WorkpieceFace => face,
+        };
+        level - self.peaks.y[k] < self.settings.effective_depth
+    }
+
+    /// Grit forces and penetrations for face level w; writes into the slices.
+    fn evaluate(&self, face: f64, forces: &mut [f64], penetrations: &mut [f64]) -> f64 {
+        let s = self.settings;
+        let mut total = 0.0;
+        for &i in &self.finished {
+            let delta = self.peaks.y[i] - face;
+            let f = shaw_force(delta, self.candidates[i].sharpness, s.yield_stress, s.force_ratio);
+            forces[i] = f;
+            penetrations[i] = delta;
+            total += f;
+        }
+        let peak_penetration = self.deepest_level - face;
+        // Eq. 16 without the chip term decides who reaches the farthest contact z_MAX of Eq. 17.
+        let base = |k: usize| peak_penetration + self.deepest_depth - self.candidates[k].depth;
+        let z_far = self
+            .cutting
+            .iter()
+            .filter(|&&k| self.in_band(k, face) && base(k) > 0.0)
+            .map(|&k| self.peaks.z[k])
+            .fold(0.0, f64::max);
+        for &k in &self.cutting {
+            let (f, delta) = if self.in_band(k, face) {
+                let chip = if z_far > 0.0 {
+                    s.max_uncut_chip_thickness * (self.peaks.z[k] / z_far).min(1.0)
+                } else {
+                    0.0
+                };
+                let delta = base(k) + chip;
+                (shaw_force(delta, self.candidates[k].sharpness, s.yield_stress, s.force_ratio), delta)
+            } else {
+                (0.0, 0.0)
+            };
+            forces[k] = f;
+            penetrations[k] = delta;
+            total += f;
+        }
+        total
+    }
+}
+
+fn react(candidates: &[Candidate], peaks: &Peaks, settings: &ContactSettings) -> Result<Reaction> {
+    let n = candidates.len();
+    let (finished, cutting): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| peaks.z[i] <= 0.0);
+    let deepest = finished
+        .iter()
+        .copied()
+        .reduce(|a, b| if peaks.y[b] > peaks.y[a] { b } else { a })
+        .ok_or_else(|| Error::Solver("no surface grit on the finished (A'-A) side of the window".into()))?;
+    let arc = Arc {
+        candidates,
+        peaks,
+        settings,
+        finished,
+        cutting,
+        deepest_level: peaks.y[deepest],
+        deepest_depth: candidates[deepest].depth,
+    };
+    let mut forces = vec![0.0; n];
+    let mut penetrations = vec![0.0; n];
+    let target = settings.normal_force;
+    // Bracket the face level: far below the deepest tip nothing touches; move it up until the
+    // grits carry the load. The deepest reach of any grit is bounded by the peak depths.
+    let mut high = arc.deepest_level + 1e-3;
+    let mut step = 1e-6;
+    let mut low = arc.deepest_level - step;
+    while arc.evaluate(low, &mut forces, &mut penetrations) < target {
+        step *= 2.0;
+        if step > 2e-3 {
+            return Err(Error::OutOfRange {
+                field: "normal_force_n_per_m",
+                value: format!("{}", target),
+                allowed: "a load the grit tips can carry (every tip beyond its radius rho_s cannot)"
+                    .into(),
+            });
+        }
+        high = low;
+        low = arc.deepest_level - step;
+    }
+    // Bisection to the resolution of f64: the total is monotone in the face level.
+    for _ in 0..200 {
+        let mid = 0.5 * (low + high);
+        if mid <= low || mid >= high {
+            break;
+        }
+        if arc.evaluate(mid, &mut forces, &mut penetrations) >= target {
+            low = mid;
+        } else {
+            high = mid;
+        }
+    }
+    let face = low;
+    arc.evaluate(face, &mut forces, &mut penetrations);
+    let cutting_arc = (0..n).map(|i| peaks.z[i] > 0.0).collect();
+    Ok(Reaction { face, forces, penetrations, cutting_arc, peak_penetration: arc.deepest_level - face })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings(force: f64) -> ContactSettings {
+        ContactSettings {
+            normal_force: force,
+            force_ratio: 0.5,
+            yield_stress: 810e6,
+            effective_depth: 10e-6,
+            max_uncut_chip_thickness: 0.4e-6,
+            cutting_arc: CuttingArcReading::DeepestTip,
+            tolerance: 1e-9,
+            max_iterations: 500,
+        }
+    }
+
+    /// Grits at the bottom of a wheel of radius 0.15 m, every 0.5 mm along z, equal depth.
+    fn row() -> Vec<Candidate> {
+        (-10..=10)
+            .map(|k| {
+                let z = k as f64 * 0.5e-3;
+                Candidate {
+                    peak: Vector3::new(0.0, -(0.15 - (0.15f64 * 0.15 - z * z).sqrt()), z),
+                    depth: 0.0,
+                    sharpness: 29e-6,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_single_grit_carries_the_whole_load_with_the_shaw_penetration() {
+        let grit = [Candidate { peak: Vector3::new(0.0, 0.0, 0.0), depth: 0.0, sharpness: 29e-6 }];
+        let state = solve(&grit, &mut RigidWheel, &settings(0.890_171 * 0.5f64.atan().sin() / 0.49f64.atan().sin())).unwrap();
+        assert_eq!(state.contacts.len(), 1);
+        // f = 0.890171 N at mu 0.49 for 5 um; the settings use mu 0.5, force scaled alike.
+        assert!((state.peak_penetration - 5e-6).abs() < 1e-10, "{}", state.peak_penetration);
+        assert!(state.residual < 1e-12);
+    }
+
+    #[test]
+    fn no_load_gives_no_contact() {
+        let state = solve(&row(), &mut RigidWheel, &settings(0.0)).unwrap();
+        assert!(state.contacts.is_empty());
+        assert_eq!(state.contact_length, 0.0);
+    }
+
+    #[test]
+    fn the_balanced_reactions_carry_the_applied_force() {
+        let state = solve(&row(), &mut RigidWheel, &settings(10.0)).unwrap();
+        let carried: f64 = state.contacts.iter().map(|c| c.force).sum();
+        assert!((carried - 10.0).abs() < 1e-9, "{carried}");
+        assert!(state.contacts.len() > 2);
+    }
+
+    #[test]
+    fn rigid_cutting_arc_ends_near_the_geometric_length() {
+        // Equal grit depths: the A-B band P_max - p_k < a_e ends at z = sqrt(d_s a_e) = 1.73 mm.
+        let state = solve(&row(), &mut RigidWheel, &settings(10.0)).unwrap();
+        let z_max = state.contacts.iter().map(|c| c.z).fold(f64::MIN, f64::max);
+        assert!((z_max - 1.5e-3).abs() < 1e-9, "{z_max}");
+    }
+
+    #[test]
+    fn more_force_lengthens_the_contact_on_the_finished_side() {
+        let light = solve(&row(), &mut RigidWheel, &settings(5.0)).unwrap();
+        let heavy = solve(&row(), &mut RigidWheel, &settings(40.0)).unwrap();
+        let z_min = |s: &Equilibrium| s.contacts.iter().map(|c| c.z).fold(f64::MAX, f64::min);
+        assert!(z_min(&heavy) < z_min(&light));
+        assert!(heavy.peak_penetration > light.peak_penetration);
+    }
+
+    #[test]
+    fn an_overload_no_tip_can_carry_is_an_error() {
+        let grit = [Candidate { peak: Vector3::zeros(), depth: 0.0, sharpness: 29e-6 }];
+        let err = solve(&grit, &mut RigidWheel, &settings(1e4)).unwrap_err();
+        assert!(err.to_string().contains("normal_force"), "{err}");
+    }
+}
