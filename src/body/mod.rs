@@ -63,6 +63,34 @@ pub struct Body {
 }
 
 impl Body {
+    /// Builds a body from bonded spheres (the output of the packing): one beam per bond, of
+    /// rest length the centre distance and radius R_mu = r_mu (R_a + R_b) / 2 (paper Section
+    /// 3.2); `total_mass` (bulk density times domain volume, MODEL.md section 3) shared among
+    /// the elements in proportion to their volume; rotational inertia of a sphere, 2/5 m R^2.
+    pub fn from_bonded_spheres(
+        positions: Vec<Vector3<f64>>,
+        radii: Vec<f64>,
+        bonds: &[[u32; 2]],
+        radius_ratio: f64,
+        material: BeamMaterial,
+        total_mass: f64,
+        clamped: Vec<bool>,
+    ) -> Self {
+        let volume: f64 = radii.iter().map(|r| r * r * r).sum();
+        let masses: Vec<f64> = radii.iter().map(|r| total_mass * r * r * r / volume).collect();
+        let inertias = masses.iter().zip(&radii).map(|(m, r)| 0.4 * m * r * r).collect();
+        let beams = bonds
+            .iter()
+            .map(|&[a, b]| Beam {
+                a,
+                b,
+                length: (positions[b as usize] - positions[a as usize]).norm(),
+                radius: radius_ratio * 0.5 * (radii[a as usize] + radii[b as usize]),
+            })
+            .collect();
+        Self { positions, radii, masses, inertias, beams, clamped, material }
+    }
+
     /// Number of elements.
     pub fn len(&self) -> usize {
         self.positions.len()
