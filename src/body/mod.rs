@@ -76,9 +76,6 @@ impl Body {
         total_mass: f64,
         clamped: Vec<bool>,
     ) -> Self {
-        let volume: f64 = radii.iter().map(|r| r * r * r).sum();
-        let masses: Vec<f64> = radii.iter().map(|r| total_mass * r * r * r / volume).collect();
-        let inertias = masses.iter().zip(&radii).map(|(m, r)| 0.4 * m * r * r).collect();
         let beams = bonds
             .iter()
             .map(|&[a, b]| Beam {
@@ -88,7 +85,25 @@ impl Body {
                 radius: radius_ratio * 0.5 * (radii[a as usize] + radii[b as usize]),
             })
             .collect();
-        Self { positions, radii, masses, inertias, beams, clamped, material }
+        let mut body = Self {
+            positions,
+            radii,
+            masses: Vec::new(),
+            inertias: Vec::new(),
+            beams,
+            clamped,
+            material,
+        };
+        body.distribute_mass(total_mass);
+        body
+    }
+
+    /// Shares `total_mass` among the elements in proportion to their volume and sets their
+    /// rotational inertia, 2/5 m R^2 (MODEL.md section 3).
+    pub fn distribute_mass(&mut self, total_mass: f64) {
+        let volume: f64 = self.radii.iter().map(|r| r * r * r).sum();
+        self.masses = self.radii.iter().map(|r| total_mass * r * r * r / volume).collect();
+        self.inertias = self.masses.iter().zip(&self.radii).map(|(m, r)| 0.4 * m * r * r).collect();
     }
 
     /// Number of elements.
