@@ -9,6 +9,7 @@
 //! equilibrium), [`model`] (one wheel through the stages), [`ensemble`] (random wheels),
 //! [`validation`] (the paper's cases). SI units throughout; conversions live in [`units`].
 
+pub mod baselines;
 pub mod body;
 pub mod calibration;
 pub mod contact;
@@ -23,5 +24,6 @@ pub mod solvers;
 pub mod units;
 pub mod validation;
 pub mod wheel;
+pub mod wheel_model;
 
 pub use error::{Error, Result};

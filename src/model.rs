@@ -4,8 +4,12 @@
 
 use serde::{Deserialize, Serialize};
 
+use rayon::prelude::*;
+
+use crate::contact::law::geometric_contact_length;
 use crate::error::{Error, Result};
-use crate::parameters::{Loads, ModelParameters};
+use crate::parameters::{Loads, ModelParameters, SolverKind};
+use crate::wheel_model::{effective_depth, WheelModel, WheelResult};
 
 /// Number of points of the contact-pressure profile along z.
 pub const PRESSURE_PROFILE_POINTS: usize = 20;
@@ -54,6 +58,9 @@ pub struct ContactOutputs {
     pub residual: f64,
     /// Whether every wheel of the ensemble reached the tolerance.
     pub converged: bool,
+    /// Whether a grit penetrated beyond its spherical tip (delta > rho_s): the tip model no
+    /// longer holds there and its force is capped (a warning).
+    pub tip_overloaded: bool,
     /// Normal contact pressure along z, at [`pressure_profile_positions`] [Pa].
     pub pressure_profile: [f64; PRESSURE_PROFILE_POINTS],
 }
@@ -62,12 +69,31 @@ pub struct ContactOutputs {
 #[derive(Debug, Clone)]
 pub struct ContactModel {
     parameters: ModelParameters,
+    wheels: Vec<WheelModel>,
 }
 
+/// Largest ensemble [-].
+pub const MAX_WHEELS: u32 = 64;
+
 impl ContactModel {
-    /// Builds every wheel of the ensemble (packing, calibration, dressing, factorisation).
+    /// Builds every wheel of the ensemble (packing, calibration, dressing, factorisation),
+    /// wheel k from seed `packing.seed + k`, in parallel; the result does not depend on the
+    /// number of threads.
     pub fn build(parameters: &ModelParameters) -> Result<Self> {
-        Ok(Self { parameters: parameters.clone() })
+        let n = parameters.ensemble.wheels;
+        if !(1..=MAX_WHEELS).contains(&n) {
+            return Err(Error::OutOfRange {
+                field: "ensemble_wheels",
+                value: n.to_string(),
+                allowed: format!("1 <= value <= {MAX_WHEELS}"),
+            });
+        }
+        let seeds: Vec<u64> = (0..n as u64).map(|k| parameters.packing.seed.wrapping_add(k)).collect();
+        let wheels = seeds
+            .par_iter()
+            .map(|&seed| WheelModel::build(parameters, seed))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self { parameters: parameters.clone(), wheels })
     }
 
     /// The parameters the model was built from.
@@ -75,40 +101,70 @@ impl ContactModel {
         &self.parameters
     }
 
+    /// The wheels of the ensemble.
+    pub fn wheels(&self) -> &[WheelModel] {
+        &self.wheels
+    }
+
+    /// The balanced state of every wheel for `loads`, in wheel order.
+    pub fn solve_wheels(&mut self, loads: &Loads) -> Result<Vec<WheelResult>> {
+        let parameters = &self.parameters;
+        self.wheels
+            .par_iter_mut()
+            .map(|wheel| match parameters.solver.kind {
+                SolverKind::Static => wheel.solve(parameters, loads),
+                SolverKind::Explicit => wheel.solve_explicit(parameters, loads).map(|(result, _)| result),
+            })
+            .collect()
+    }
+
     /// The balanced state for `loads`. A pure function of the parameters and the loads:
     /// whatever was solved before, the same loads give the same outputs, bit for bit.
     pub fn solve(&mut self, loads: &Loads) -> Result<ContactOutputs> {
-        // TEMPORARY (development scaffold for the FMI layer, replaced by the DEM pipeline
-        // before this module is merged): a rigid-wheel figure with the right units.
-        let f = loads.normal_force;
-        if !f.is_finite() || f < 0.0 {
-            return Err(Error::out_of_range("normal_force_n_per_m", f, "0 <= value"));
+        let a_e = effective_depth(&self.parameters, loads)?;
+        let results = self.solve_wheels(loads)?;
+        Ok(summarise(&self.parameters, loads, a_e, &results))
+    }
+}
+
+/// Mean and sample standard deviation.
+fn mean_std(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let v: Vec<f64> = values.collect();
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = if v.len() > 1 { v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+    (mean, var.sqrt())
+}
+
+/// Ensemble outputs from the wheel results (means over the wheels, in wheel order).
+fn summarise(parameters: &ModelParameters, loads: &Loads, a_e: f64, results: &[WheelResult]) -> ContactOutputs {
+    let mean = |f: &dyn Fn(&WheelResult) -> f64| mean_std(results.iter().map(f));
+    let (contact_length, contact_length_std) = mean(&|r| r.equilibrium.contact_length);
+    let (peak_penetration, peak_penetration_std) = mean(&|r| r.equilibrium.peak_penetration);
+    let mut pressure_profile = [0.0; PRESSURE_PROFILE_POINTS];
+    for r in results {
+        for (p, q) in pressure_profile.iter_mut().zip(&r.pressure_profile) {
+            *p += q / results.len() as f64;
         }
-        let p = &self.parameters.process;
-        let a_e = loads.set_depth - if p.use_machine_stiffness { f / p.machine_stiffness } else { 0.0 };
-        if !(a_e > 0.0) && f > 0.0 {
-            return Err(Error::out_of_range("effective_depth_m", a_e, "0 < value"));
-        }
-        let l_g = (self.parameters.geometry.wheel_diameter * a_e.max(0.0)).sqrt();
-        let on = if f > 0.0 { 1.0 } else { 0.0 };
-        Ok(ContactOutputs {
-            contact_length: 2.0 * l_g * on,
-            contact_length_std: 0.0,
-            geometric_contact_length: l_g,
-            effective_depth: a_e,
-            peak_penetration: 5e-6 * on,
-            peak_penetration_std: 0.0,
-            deflection_max: 0.0,
-            deflection_mean: 0.0,
-            contacts_mean: 10.0 * on,
-            grain_density: 0.0,
-            force_mean: 0.0,
-            force_max: 0.0,
-            apparent_pressure: if on > 0.0 { f / (2.0 * l_g) } else { 0.0 },
-            contact_stiffness: 0.0,
-            residual: 0.0,
-            converged: true,
-            pressure_profile: [0.0; PRESSURE_PROFILE_POINTS],
-        })
+    }
+    ContactOutputs {
+        contact_length,
+        contact_length_std,
+        geometric_contact_length: geometric_contact_length(parameters.geometry.wheel_diameter, a_e),
+        effective_depth: a_e,
+        peak_penetration,
+        peak_penetration_std,
+        deflection_max: mean(&|r| r.deflection_max).0,
+        deflection_mean: mean(&|r| r.deflection_mean).0,
+        contacts_mean: mean(&|r| r.equilibrium.contacts.len() as f64).0,
+        grain_density: mean(&|r| r.grain_density).0,
+        force_mean: mean(&|r| r.force_mean).0,
+        force_max: mean(&|r| r.force_max).0,
+        apparent_pressure: if contact_length > 0.0 { loads.normal_force / contact_length } else { 0.0 },
+        contact_stiffness: mean(&|r| r.contact_stiffness).0,
+        residual: results.iter().map(|r| r.equilibrium.residual).fold(0.0, f64::max),
+        converged: results.iter().all(|r| r.equilibrium.converged),
+        tip_overloaded: results.iter().any(|r| r.equilibrium.tip_overloaded),
+        pressure_profile,
     }
 }

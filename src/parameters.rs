@@ -26,6 +26,8 @@ pub struct ModelParameters {
     pub solver: SolverParameters,
     /// The ensemble of random wheels.
     pub ensemble: EnsembleParameters,
+    /// The analytic contact-length baselines reported beside the model.
+    pub baseline: BaselineParameters,
 }
 
 /// The wheel designation and optional overrides of the bulk properties it implies.
@@ -298,6 +300,23 @@ pub struct EnsembleParameters {
 impl Default for EnsembleParameters {
     fn default() -> Self {
         Self { wheels: 4 }
+    }
+}
+
+/// The analytic baselines a user would otherwise pick (MODEL.md section 9).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BaselineParameters {
+    /// Roughness factor R_r of the Rowe-Qi formula [-]. Default 5.
+    pub roughness_factor: f64,
+    /// Young's modulus of the workpiece (steel) for E* [Pa]. Default 210e9.
+    pub workpiece_young_modulus: f64,
+    /// Poisson's ratio of the workpiece (steel) for E* [-]. Default 0.3.
+    pub workpiece_poisson_ratio: f64,
+}
+
+impl Default for BaselineParameters {
+    fn default() -> Self {
+        Self { roughness_factor: 5.0, workpiece_young_modulus: 210e9, workpiece_poisson_ratio: 0.3 }
     }
 }
 

@@ -123,10 +123,13 @@ pub struct Equilibrium {
     pub tip_overloaded: bool,
 }
 
-/// The loaded state of the peaks for given forces.
-struct Peaks {
-    y: Vec<f64>,
-    z: Vec<f64>,
+/// The loaded state of the peaks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Peaks {
+    /// Loaded peak level along y, per candidate [m].
+    pub y: Vec<f64>,
+    /// Loaded peak position along z, per candidate [m].
+    pub z: Vec<f64>,
 }
 
 /// Grit forces for a loaded state of the peaks, and the face level that balances them.
@@ -282,8 +285,9 @@ fn loaded_peaks(
     }
 }
 
-/// The A'-A and A-B reactions for a face level w (Eqs. 15-17, 21).
-struct Arc<'a> {
+/// The A'-A and A-B reactions for a face level w (Eqs. 15-17, 21), for a loaded state of
+/// the peaks: shared by the static iteration and the explicit solver's contact load.
+pub struct ContactArc<'a> {
     candidates: &'a [Candidate],
     peaks: &'a Peaks,
     settings: &'a ContactSettings,
@@ -297,7 +301,33 @@ struct Arc<'a> {
     deepest_depth: f64,
 }
 
-impl Arc<'_> {
+impl<'a> ContactArc<'a> {
+    /// Sorts the candidates into the finished side (z <= 0) and the cutting arc (z > 0) and
+    /// finds the deepest finished-side grit.
+    pub fn new(candidates: &'a [Candidate], peaks: &'a Peaks, settings: &'a ContactSettings) -> Result<Self> {
+        let (finished, cutting): (Vec<usize>, Vec<usize>) =
+            (0..candidates.len()).partition(|&i| peaks.z[i] <= 0.0);
+        let deepest = finished
+            .iter()
+            .copied()
+            .reduce(|a, b| if peaks.y[b] > peaks.y[a] { b } else { a })
+            .ok_or_else(|| Error::Solver("no surface grit on the finished (A'-A) side of the window".into()))?;
+        Ok(Self {
+            candidates,
+            peaks,
+            settings,
+            finished,
+            cutting,
+            deepest_level: peaks.y[deepest],
+            deepest_depth: candidates[deepest].depth,
+        })
+    }
+
+    /// Loaded level of the deepest finished-side peak [m].
+    pub fn deepest_level(&self) -> f64 {
+        self.deepest_level
+    }
+
     /// Whether cutting-arc grit k takes part for face level w.
     fn in_band(&self, k: usize, face: f64) -> bool {
         let level = match self.settings.cutting_arc {
@@ -307,8 +337,9 @@ impl Arc<'_> {
         level - self.peaks.y[k] < self.settings.effective_depth
     }
 
-    /// Grit forces and penetrations for face level w; writes into the slices.
-    fn evaluate(&self, face: f64, forces: &mut [f64], penetrations: &mut [f64]) -> f64 {
+    /// Grit forces and penetrations for face level w; writes into the slices and returns the
+    /// total normal force [N].
+    pub fn evaluate(&self, face: f64, forces: &mut [f64], penetrations: &mut [f64]) -> f64 {
         let s = self.settings;
         let mut total = 0.0;
         for &i in &self.finished {
@@ -349,21 +380,7 @@ impl Arc<'_> {
 
 fn react(candidates: &[Candidate], peaks: &Peaks, settings: &ContactSettings) -> Result<Reaction> {
     let n = candidates.len();
-    let (finished, cutting): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| peaks.z[i] <= 0.0);
-    let deepest = finished
-        .iter()
-        .copied()
-        .reduce(|a, b| if peaks.y[b] > peaks.y[a] { b } else { a })
-        .ok_or_else(|| Error::Solver("no surface grit on the finished (A'-A) side of the window".into()))?;
-    let arc = Arc {
-        candidates,
-        peaks,
-        settings,
-        finished,
-        cutting,
-        deepest_level: peaks.y[deepest],
-        deepest_depth: candidates[deepest].depth,
-    };
+    let arc = ContactArc::new(candidates, peaks, settings)?;
     let mut forces = vec![0.0; n];
     let mut penetrations = vec![0.0; n];
     let target = settings.normal_force;

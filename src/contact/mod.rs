@@ -3,5 +3,6 @@
 
 pub mod equilibrium;
 pub mod law;
+pub mod workpiece;
 
-pub use equilibrium::{Candidate, Compliance, ContactSettings, Equilibrium, GritColumn, RigidWheel};
+pub use equilibrium::{Candidate, Compliance, ContactArc, ContactSettings, Equilibrium, GritColumn, Peaks, RigidWheel};

@@ -1,0 +1,155 @@
+//! The workpiece block as a load on the explicit solver (paper Sections 3.4-3.4.2): one rigid
+//! block with one vertical degree of freedom under force control, starting almost touching,
+//! the normal force applied as a ramp; the grit reactions of Shaw's law with the contact
+//! damping of Eq. 22 in a dimensionally sound form, f_d = 2 c sqrt(k_c M_iw) (v_i - v_w) . n,
+//! k_c = d f_c / d delta; the centrifugal load on every element (Eq. 23).
+
+use nalgebra::Vector3;
+
+use super::equilibrium::{Candidate, ContactArc, ContactSettings, Peaks};
+use super::law::shaw_stiffness;
+use crate::body::DOFS_PER_ELEMENT;
+use crate::solvers::ExternalLoad;
+
+/// A surface grit as the explicit solver sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadedGrit {
+    /// Element index in the body.
+    pub element: usize,
+    /// Peak position in the undeformed, unspun wheel [m].
+    pub peak: Vector3<f64>,
+    /// r_p [m].
+    pub offset: Vector3<f64>,
+    /// Element mass [kg].
+    pub mass: f64,
+}
+
+/// The workpiece block and the grit reactions, for [`crate::solvers::ExplicitSolver`].
+pub struct WorkpieceLoad<'a> {
+    grits: &'a [LoadedGrit],
+    candidates: &'a [Candidate],
+    settings: ContactSettings,
+    centrifugal: &'a [f64],
+    damping: f64,
+    mass: f64,
+    ramp_time: f64,
+    time: f64,
+    /// Face level w [m].
+    pub face: f64,
+    velocity: f64,
+    /// Normal force carried by the grits at the last step, without damping [N].
+    pub carried: f64,
+    peaks: Peaks,
+    forces: Vec<f64>,
+    penetrations: Vec<f64>,
+}
+
+impl<'a> WorkpieceLoad<'a> {
+    /// A block of mass `mass` almost touching the deepest peak of the displacement
+    /// `initial`; the force reaches its value after `ramp_time`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        grits: &'a [LoadedGrit],
+        candidates: &'a [Candidate],
+        settings: ContactSettings,
+        centrifugal: &'a [f64],
+        damping: f64,
+        mass: f64,
+        ramp_time: f64,
+        initial: &[f64],
+    ) -> Self {
+        let n = grits.len();
+        let mut load = Self {
+            grits,
+            candidates,
+            settings,
+            centrifugal,
+            damping,
+            mass,
+            ramp_time,
+            time: 0.0,
+            face: 0.0,
+            velocity: 0.0,
+            carried: 0.0,
+            peaks: Peaks { y: vec![0.0; n], z: vec![0.0; n] },
+            forces: vec![0.0; n],
+            penetrations: vec![0.0; n],
+        };
+        load.update_peaks(initial);
+        let deepest = (0..n)
+            .filter(|&i| load.peaks.z[i] <= 0.0)
+            .map(|i| load.peaks.y[i])
+            .fold(f64::NEG_INFINITY, f64::max);
+        load.face = deepest + 1e-16;
+        load
+    }
+
+    fn update_peaks(&mut self, u: &[f64]) {
+        for (k, g) in self.grits.iter().enumerate() {
+            let e = DOFS_PER_ELEMENT * g.element;
+            let t = Vector3::new(u[e], u[e + 1], u[e + 2]);
+            let r = Vector3::new(u[e + 3], u[e + 4], u[e + 5]);
+            let p = g.peak + t + r.cross(&g.offset);
+            self.peaks.y[k] = p.y;
+            self.peaks.z[k] = p.z;
+        }
+    }
+
+    /// Grit forces and penetrations at the last step.
+    pub fn reactions(&self) -> (&[f64], &[f64], &Peaks) {
+        (&self.forces, &self.penetrations, &self.peaks)
+    }
+}
+
+impl ExternalLoad for WorkpieceLoad<'_> {
+    fn forces(&mut self, displacement: &[f64], velocity: &[f64], dt: f64, out: &mut [f64]) {
+        out.copy_from_slice(self.centrifugal);
+        self.time += dt;
+        self.update_peaks(displacement);
+        let s = self.settings;
+        let carried = match ContactArc::new(self.candidates, &self.peaks, &s) {
+            Ok(arc) => arc.evaluate(self.face, &mut self.forces, &mut self.penetrations),
+            Err(_) => {
+                self.forces.fill(0.0);
+                0.0
+            }
+        };
+        self.carried = carried;
+        let mut on_block = 0.0;
+        let mut block_stiffness = 0.0;
+        for (k, g) in self.grits.iter().enumerate() {
+            let f_c = self.forces[k];
+            if f_c <= 0.0 {
+                continue;
+            }
+            let sharpness = self.candidates[k].sharpness;
+            let k_c = shaw_stiffness(self.penetrations[k], sharpness, s.yield_stress, s.force_ratio)
+                .max(shaw_stiffness(1e-9, sharpness, s.yield_stress, s.force_ratio));
+            block_stiffness += k_c;
+            let m_iw = g.mass * self.mass / (g.mass + self.mass);
+            let e = DOFS_PER_ELEMENT * g.element;
+            let approach = velocity[e + 1] - self.velocity;
+            let f_n = (f_c + 2.0 * self.damping * (k_c * m_iw).sqrt() * approach).max(0.0);
+            on_block += f_n;
+            let force = Vector3::new(0.0, -f_n, -s.force_ratio * f_n);
+            let moment = g.offset.cross(&force);
+            for d in 0..3 {
+                out[e + d] += force[d];
+                out[e + 3 + d] += moment[d];
+            }
+        }
+        // The block: M dv/dt = -F(t) + sum f_n - c v, critically damped on its contact stiffness.
+        let applied = s.normal_force * (self.time / self.ramp_time).min(1.0);
+        let block_damping = 2.0 * (block_stiffness * self.mass).sqrt();
+        let acceleration = (-applied + on_block - block_damping * self.velocity) / self.mass;
+        self.velocity += dt * acceleration;
+        self.face += dt * self.velocity;
+    }
+
+    fn settled(&self) -> bool {
+        let s = &self.settings;
+        self.time >= self.ramp_time
+            && (self.carried - s.normal_force).abs() <= s.tolerance * s.normal_force
+            && self.velocity.abs() * self.ramp_time <= s.tolerance * 1e-6
+    }
+}
