@@ -20,6 +20,7 @@ pub mod geometry;
 pub mod model;
 pub mod packing;
 pub mod parameters;
+pub mod report;
 pub mod solvers;
 pub mod units;
 pub mod validation;

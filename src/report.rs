@@ -1,0 +1,216 @@
+//! The validation table (MODEL.md section 9): the model's result for every case of
+//! `data/validation_cases.csv`, beside the experiments, the paper's DEM model and the
+//! analytic baselines. Unit conversions to the paper's units happen here, for printing.
+
+use serde::{Deserialize, Serialize};
+
+use crate::baselines::{contact_modulus, rowe_qi_contact_length};
+use crate::error::Result;
+use crate::model::{ContactModel, ContactOutputs};
+use crate::parameters::{Loads, ModelParameters};
+use crate::validation::{self, ValidationCase};
+use crate::wheel::properties::WheelProperties;
+
+/// One row of the validation table, in the paper's units (the JSON of `grindcontact validate`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CaseRow {
+    /// Case name.
+    pub case: String,
+    /// Model l_c, ensemble mean [mm].
+    pub l_c_mm: f64,
+    /// Standard deviation of l_c over the wheels [mm].
+    pub l_c_std_mm: f64,
+    /// l_g [mm].
+    pub l_g_mm: f64,
+    /// a_e [um].
+    pub a_e_um: f64,
+    /// delta_MAX [um].
+    pub delta_max_um: f64,
+    /// N_c, ensemble mean.
+    pub n_contacts: f64,
+    /// G_dyn [1/mm^2].
+    pub g_dyn_per_mm2: f64,
+    /// Largest grit deflection [um].
+    pub deflection_max_um: f64,
+    /// Mean grit force [N].
+    pub f_grit_mean_n: f64,
+    /// Largest grit force [N].
+    pub f_grit_max_n: f64,
+    /// Apparent pressure F_n' / l_c [MPa].
+    pub p_apparent_mpa: f64,
+    /// Contact stiffness [N/(mm um)].
+    pub contact_stiffness_n_per_mm_um: f64,
+    /// Relative force residual.
+    pub residual: f64,
+    /// Whether every wheel converged.
+    pub converged: bool,
+    /// Rowe-Qi l_c with the default R_r [mm].
+    pub rowe_qi_l_c_mm: f64,
+    /// Measured l_c [mm], where known.
+    pub exp_l_c_mm: Option<f64>,
+    /// Model error against the measurement [%].
+    pub error_percent: Option<f64>,
+    /// Measured G_dyn [1/mm^2], where known.
+    pub exp_g_dyn_per_mm2: Option<f64>,
+    /// The paper's DEM l_c [mm], where given.
+    pub paper_dem_l_c_mm: Option<f64>,
+    /// The paper's DEM delta_MAX [um].
+    pub paper_dem_delta_max_um: Option<f64>,
+    /// The paper's DEM N_c.
+    pub paper_dem_n_contacts: Option<f64>,
+    /// The paper's DEM G_dyn [1/mm^2].
+    pub paper_dem_g_dyn_per_mm2: Option<f64>,
+}
+
+/// The row of `case` for the model outputs `outputs`.
+pub fn case_row(case: &ValidationCase, parameters: &ModelParameters, outputs: &ContactOutputs) -> Result<CaseRow> {
+    let properties = WheelProperties::from_parameters(&parameters.wheel)?;
+    let e_star = contact_modulus(properties.young_modulus, properties.poisson_ratio, &parameters.baseline);
+    let rowe_qi = rowe_qi_contact_length(
+        outputs.geometric_contact_length,
+        case.normal_force,
+        parameters.geometry.wheel_diameter,
+        e_star,
+        parameters.baseline.roughness_factor,
+    );
+    let exp = case.experiment;
+    let dem = case.paper_dem;
+    Ok(CaseRow {
+        case: case.name.clone(),
+        l_c_mm: outputs.contact_length * 1e3,
+        l_c_std_mm: outputs.contact_length_std * 1e3,
+        l_g_mm: outputs.geometric_contact_length * 1e3,
+        a_e_um: outputs.effective_depth * 1e6,
+        delta_max_um: outputs.peak_penetration * 1e6,
+        n_contacts: outputs.contacts_mean,
+        g_dyn_per_mm2: outputs.grain_density * 1e-6,
+        deflection_max_um: outputs.deflection_max * 1e6,
+        f_grit_mean_n: outputs.force_mean,
+        f_grit_max_n: outputs.force_max,
+        p_apparent_mpa: outputs.apparent_pressure * 1e-6,
+        contact_stiffness_n_per_mm_um: outputs.contact_stiffness * 1e-9,
+        residual: outputs.residual,
+        converged: outputs.converged,
+        rowe_qi_l_c_mm: rowe_qi * 1e3,
+        exp_l_c_mm: exp.map(|e| e.contact_length * 1e3),
+        error_percent: exp.map(|e| 100.0 * (outputs.contact_length / e.contact_length - 1.0)),
+        exp_g_dyn_per_mm2: exp.map(|e| e.grain_density * 1e-6),
+        paper_dem_l_c_mm: dem.map(|d| d.contact_length * 1e3),
+        paper_dem_delta_max_um: dem.map(|d| d.peak_penetration * 1e6),
+        paper_dem_n_contacts: dem.map(|d| d.contacts),
+        paper_dem_g_dyn_per_mm2: dem.map(|d| d.grain_density * 1e-6),
+    })
+}
+
+/// The cases of one wheel and dressing: they share one built model.
+pub fn case_groups(cases: &[ValidationCase]) -> Vec<Vec<ValidationCase>> {
+    let mut groups: Vec<Vec<ValidationCase>> = Vec::new();
+    for case in cases {
+        match groups.iter_mut().find(|g| g[0].wheel == case.wheel && g[0].dressing == case.dressing) {
+            Some(group) => group.push(case.clone()),
+            None => groups.push(vec![case.clone()]),
+        }
+    }
+    groups
+}
+
+/// Parameters and loads of a case with an ensemble of `wheels` (0 keeps the default).
+pub fn case_inputs(case: &ValidationCase, wheels: u32) -> Result<(ModelParameters, Loads)> {
+    let (mut parameters, loads) = validation::parameters_for_case(case)?;
+    if wheels > 0 {
+        parameters.ensemble.wheels = wheels;
+    }
+    Ok((parameters, loads))
+}
+
+/// Runs every case through the library: one model per wheel and dressing, its depths of cut
+/// solved in order. `progress` is told each case as it finishes.
+pub fn run_validation(wheels: u32, progress: &dyn Fn(&str)) -> Result<Vec<CaseRow>> {
+    let cases = validation::validation_cases()?;
+    let mut rows = Vec::new();
+    for group in case_groups(&cases) {
+        let (parameters, _) = case_inputs(&group[0], wheels)?;
+        let mut model = ContactModel::build(&parameters)?;
+        for case in &group {
+            let (_, loads) = case_inputs(case, wheels)?;
+            let outputs = model.solve(&loads)?;
+            rows.push(case_row(case, &parameters, &outputs)?);
+            progress(&case.name);
+        }
+    }
+    Ok(rows)
+}
+
+/// Mean and worst |error| [%] of the rows of one wheel that have an experiment.
+pub fn wheel_errors(rows: &[CaseRow], wheel: &str, pick: impl Fn(&CaseRow) -> Option<f64>) -> Option<(f64, f64)> {
+    let errors: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.case.starts_with(wheel))
+        .filter_map(|r| Some((pick(r)?, r.exp_l_c_mm?)))
+        .map(|(model, exp)| 100.0 * (model / exp - 1.0).abs())
+        .collect();
+    if errors.is_empty() {
+        return None;
+    }
+    Some((errors.iter().sum::<f64>() / errors.len() as f64, errors.iter().cloned().fold(0.0, f64::max)))
+}
+
+fn opt(value: Option<f64>, precision: usize) -> String {
+    value.map(|v| format!("{v:.precision$}")).unwrap_or_else(|| "-".into())
+}
+
+/// The validation table as text.
+pub fn format_table(rows: &[CaseRow]) -> String {
+    let mut out = String::new();
+    out.push_str(&format!(
+        "{:<12} {:>6} {:>13} {:>7} {:>6} {:>6} {:>7} {:>6} {:>7} {:>6} {:>6} {:>7} {:>7} {:>6} {:>7}\n",
+        "case", "exp", "model l_c", "err%", "paper", "l_g", "err%", "RoweQi", "err%", "dMAX", "paper", "N_c", "paper", "G_dyn", "defl"
+    ));
+    out.push_str(&format!(
+        "{:<12} {:>6} {:>13} {:>7} {:>6} {:>6} {:>7} {:>6} {:>7} {:>6} {:>6} {:>7} {:>7} {:>6} {:>7}\n",
+        "", "mm", "mm", "", "mm", "mm", "", "mm", "", "um", "um", "", "", "1/mm2", "um"
+    ));
+    for r in rows {
+        let err = |model: f64| r.exp_l_c_mm.map(|e| 100.0 * (model / e - 1.0));
+        out.push_str(&format!(
+            "{:<12} {:>6} {:>6.2} ± {:<4.2} {:>7} {:>6} {:>6.2} {:>7} {:>6.2} {:>7} {:>6.2} {:>6} {:>7.1} {:>7} {:>6.2} {:>7.3}\n",
+            r.case,
+            opt(r.exp_l_c_mm, 2),
+            r.l_c_mm,
+            r.l_c_std_mm,
+            opt(r.error_percent, 1),
+            opt(r.paper_dem_l_c_mm, 2),
+            r.l_g_mm,
+            opt(err(r.l_g_mm), 1),
+            r.rowe_qi_l_c_mm,
+            opt(err(r.rowe_qi_l_c_mm), 1),
+            r.delta_max_um,
+            opt(r.paper_dem_delta_max_um, 2),
+            r.n_contacts,
+            opt(r.paper_dem_n_contacts, 1),
+            r.g_dyn_per_mm2,
+            r.deflection_max_um,
+        ));
+    }
+    let mut wheels: Vec<String> = Vec::new();
+    for r in rows {
+        let w = r.case.split('-').next().unwrap_or("").to_string();
+        if !wheels.contains(&w) {
+            wheels.push(w);
+        }
+    }
+    for w in wheels {
+        let line = |name: &str, pick: &dyn Fn(&CaseRow) -> Option<f64>| match wheel_errors(rows, &w, pick) {
+            Some((mean, worst)) => format!("  {name:<10} mean |error| {mean:5.1}%   worst {worst:5.1}%\n"),
+            None => format!("  {name:<10} no experiments in this repository (predicted)\n"),
+        };
+        out.push_str(&format!("{w}:\n"));
+        out.push_str(&line("DEM model", &|r| Some(r.l_c_mm)));
+        if rows.iter().any(|r| r.case.starts_with(&w) && r.exp_l_c_mm.is_some()) {
+            out.push_str(&line("paper DEM", &|r| r.paper_dem_l_c_mm));
+            out.push_str(&line("l_g", &|r| Some(r.l_g_mm)));
+            out.push_str(&line("Rowe-Qi", &|r| Some(r.rowe_qi_l_c_mm)));
+        }
+    }
+    out
+}
