@@ -403,6 +403,25 @@ impl WheelModel {
         Ok((self.summarise(state, stiffness), outcome))
     }
 
+    /// The whole displacement field (6 per element) of the balanced state under `loads`,
+    /// spin included: one more solve with the grit forces of the balanced state.
+    pub fn loaded_displacement(&mut self, parameters: &ModelParameters, loads: &Loads) -> Result<Vec<f64>> {
+        let settings = self.contact_settings(parameters, loads)?;
+        let state = self.equilibrium(&settings)?;
+        let mut load = self.centrifugal.clone();
+        for c in &state.contacts {
+            let grit = &self.dressing.grits[self.window[c.candidate]];
+            let force = Vector3::new(0.0, -c.force, -settings.force_ratio * c.force);
+            let moment = grit.peak_offset.cross(&force);
+            let k = DOFS_PER_ELEMENT * grit.element as usize;
+            for d in 0..3 {
+                load[k + d] += force[d];
+                load[k + 3 + d] += moment[d];
+            }
+        }
+        self.solver.solve(&load)
+    }
+
     fn equilibrium(&mut self, settings: &ContactSettings) -> Result<Equilibrium> {
         let mut compliance = DemCompliance {
             solver: &self.solver,

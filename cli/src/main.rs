@@ -1,1 +1,320 @@
-fn main() {}
+//! `grindcontact`: the command-line front end of GrindingContact. A thin layer over the
+//! library: it parses options into the library's parameters, calls it, and prints.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use grinding_contact::model::ContactModel;
+use grinding_contact::parameters::{Loads, ModelParameters, SolverKind};
+use grinding_contact::report::{self, CaseRow};
+use grinding_contact::validation;
+use grinding_contact::wheel_model::{BodyReport, WheelModel};
+use grinding_contact::{calibration, Error};
+use indicatif::{ProgressBar, ProgressStyle};
+
+mod plots;
+mod vtk;
+
+#[derive(Parser)]
+#[command(name = "grindcontact", version, about = "DEM model of the grinding wheel-workpiece contact")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Build one wheel body and print its report.
+    Wheel {
+        /// Wheel designation, e.g. A46I8V.
+        designation: String,
+        /// Seed of the random wheel.
+        #[arg(long, default_value_t = ModelParameters::default().packing.seed)]
+        seed: u64,
+        /// Also write the report as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+    /// Run the tensile-test calibration of the beam micro-parameters.
+    Calibrate {
+        /// Write the report as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Write the regenerated calibration table (CSV) here, e.g. data/calibration.csv.
+        #[arg(long)]
+        write: Option<PathBuf>,
+    },
+    /// Export a wheel body (elements and beams) as a VTK file for ParaView.
+    Export {
+        /// Wheel designation.
+        designation: String,
+        /// Seed of the random wheel.
+        #[arg(long, default_value_t = ModelParameters::default().packing.seed)]
+        seed: u64,
+        /// The VTK file to write.
+        #[arg(long)]
+        vtk: PathBuf,
+        /// Load the wheel with this validation case and export the loaded displacement.
+        #[arg(long)]
+        case: Option<String>,
+    },
+    /// Solve one load case and print the result.
+    Run {
+        /// A validation case (e.g. A46I8V-M-10) giving every input.
+        #[arg(long)]
+        case: Option<String>,
+        /// Wheel designation (without --case).
+        #[arg(long)]
+        wheel: Option<String>,
+        /// Specific normal force F_n' [N/mm].
+        #[arg(long)]
+        fn_n_per_mm: Option<f64>,
+        /// Force ratio mu = F_t' / F_n'.
+        #[arg(long)]
+        mu: Option<f64>,
+        /// Set depth of cut a [um].
+        #[arg(long)]
+        a_um: Option<f64>,
+        /// Dressing feed f_d [mm/rev].
+        #[arg(long)]
+        feed_mm: Option<f64>,
+        /// Bond-fracture dimension d_b [um].
+        #[arg(long)]
+        d_b_um: Option<f64>,
+        /// Number of random wheels.
+        #[arg(long)]
+        wheels: Option<u32>,
+        /// Base seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Use the explicit (time-stepping) solver instead of the static one.
+        #[arg(long)]
+        explicit: bool,
+        /// Write the outputs as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+    /// Run the twelve validation cases and print the table against the experiments.
+    Validate {
+        /// Number of random wheels per case (default: the model's).
+        #[arg(long, default_value_t = 0)]
+        wheels: u32,
+        /// Read the outputs per case from this JSON (e.g. written by the FMU run of
+        /// scripts/validate) instead of running the library.
+        #[arg(long)]
+        from: Option<PathBuf>,
+        /// Write the rows as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Write the plots (PNG) into this folder.
+        #[arg(long)]
+        plots: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("grindcontact: error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Parameters of a wheel given by its designation: those of the paper's Table 1 when it is
+/// one of the validation wheels, the model's defaults otherwise.
+fn wheel_parameters(designation: &str, seed: u64) -> Result<ModelParameters, Error> {
+    let cases = validation::validation_cases()?;
+    let mut parameters = match cases.iter().find(|c| c.wheel == designation) {
+        Some(case) => validation::parameters_for_case(case)?.0,
+        None => {
+            let mut p = ModelParameters::default();
+            p.wheel.designation = designation.to_string();
+            p.wheel.density = None;
+            p.geometry.slice_width = None;
+            p
+        }
+    };
+    parameters.packing.seed = seed;
+    Ok(parameters)
+}
+
+fn write_json<T: serde::Serialize>(path: &PathBuf, value: &T) -> Result<(), String> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| e.to_string())?;
+    std::fs::write(path, text + "\n").map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn run(command: Command) -> Result<(), String> {
+    match command {
+        Command::Wheel { designation, seed, json } => {
+            let parameters = wheel_parameters(&designation, seed).map_err(|e| e.to_string())?;
+            let wheel = WheelModel::build(&parameters, seed).map_err(|e| e.to_string())?;
+            let paper = validation::wheel_record(&designation).ok().map(|r| r.model_elements);
+            print_body_report(&wheel.report, paper);
+            if let Some(path) = json {
+                write_json(&path, &wheel.report)?;
+            }
+        }
+        Command::Calibrate { json, write } => {
+            let settings = calibration::CalibrationSettings::default();
+            let report = calibration::calibrate(&settings).map_err(|e| e.to_string())?;
+            println!("{}", calibration::format_report(&report));
+            if let Some(path) = json {
+                write_json(&path, &report)?;
+            }
+            if let Some(path) = write {
+                std::fs::write(&path, calibration::table_csv(&report.rows))
+                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                println!("wrote {}", path.display());
+            }
+        }
+        Command::Export { designation, seed, vtk: path, case } => {
+            let parameters = wheel_parameters(&designation, seed).map_err(|e| e.to_string())?;
+            let mut wheel = WheelModel::build(&parameters, seed).map_err(|e| e.to_string())?;
+            let displacement = match case {
+                Some(name) => {
+                    let case = validation::case(&name).map_err(|e| e.to_string())?;
+                    let (_, loads) = validation::parameters_for_case(&case).map_err(|e| e.to_string())?;
+                    Some(wheel.loaded_displacement(&parameters, &loads).map_err(|e| e.to_string())?)
+                }
+                None => None,
+            };
+            vtk::write_body(&path, &wheel.body, displacement.as_deref())?;
+            println!("wrote {} ({} elements, {} beams)", path.display(), wheel.body.len(), wheel.body.beams.len());
+        }
+        Command::Run { case, wheel, fn_n_per_mm, mu, a_um, feed_mm, d_b_um, wheels, seed, explicit, json } => {
+            let (mut parameters, mut loads) = match &case {
+                Some(name) => {
+                    let case = validation::case(name).map_err(|e| e.to_string())?;
+                    validation::parameters_for_case(&case).map_err(|e| e.to_string())?
+                }
+                None => {
+                    let designation = wheel.clone().unwrap_or_else(|| ModelParameters::default().wheel.designation);
+                    (wheel_parameters(&designation, ModelParameters::default().packing.seed).map_err(|e| e.to_string())?, Loads::default())
+                }
+            };
+            let ratio = loads.tangential_force / loads.normal_force.max(f64::MIN_POSITIVE);
+            if let Some(f) = fn_n_per_mm {
+                loads.normal_force = grinding_contact::units::n_per_mm_to_n_per_m(f);
+                loads.tangential_force = ratio * loads.normal_force;
+            }
+            if let Some(mu) = mu {
+                loads.tangential_force = mu * loads.normal_force;
+            }
+            if let Some(a) = a_um {
+                loads.set_depth = grinding_contact::units::um_to_m(a);
+            }
+            if let Some(f) = feed_mm {
+                parameters.dressing.feed = grinding_contact::units::mm_to_m(f);
+            }
+            if let Some(d) = d_b_um {
+                parameters.dressing.bond_fracture_depth = Some(grinding_contact::units::um_to_m(d));
+            }
+            if let Some(n) = wheels {
+                parameters.ensemble.wheels = n;
+            }
+            if let Some(s) = seed {
+                parameters.packing.seed = s;
+            }
+            if explicit {
+                parameters.solver.kind = SolverKind::Explicit;
+            }
+            let start = std::time::Instant::now();
+            let mut model = ContactModel::build(&parameters).map_err(|e| e.to_string())?;
+            let built = start.elapsed().as_secs_f64();
+            let outputs = model.solve(&loads).map_err(|e| e.to_string())?;
+            let solved = start.elapsed().as_secs_f64() - built;
+            print_outputs(&outputs);
+            println!("build {built:.2} s, solve {solved:.3} s");
+            if let Some(path) = json {
+                write_json(&path, &outputs)?;
+            }
+        }
+        Command::Validate { wheels, from, json, plots: plot_dir } => {
+            let rows: Vec<CaseRow> = match from {
+                Some(path) => rows_from_outputs(&path, wheels)?,
+                None => {
+                    let cases = validation::validation_cases().map_err(|e| e.to_string())?;
+                    let bar = ProgressBar::new(cases.len() as u64);
+                    bar.set_style(
+                        ProgressStyle::with_template("{bar:40} {pos}/{len} cases {elapsed} {msg}")
+                            .map_err(|e| e.to_string())?,
+                    );
+                    let rows = report::run_validation(wheels, &|name| {
+                        bar.set_message(name.to_string());
+                        bar.inc(1);
+                    })
+                    .map_err(|e| e.to_string())?;
+                    bar.finish_and_clear();
+                    rows
+                }
+            };
+            print!("{}", report::format_table(&rows));
+            if let Some(path) = json {
+                write_json(&path, &rows)?;
+            }
+            if let Some(dir) = plot_dir {
+                plots::write_validation_plots(&dir, &rows, wheels)?;
+                println!("plots in {}", dir.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Rows from the outputs of an external run (a JSON object: case name -> ContactOutputs).
+fn rows_from_outputs(path: &PathBuf, wheels: u32) -> Result<Vec<CaseRow>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let outputs: std::collections::BTreeMap<String, grinding_contact::model::ContactOutputs> =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut rows = Vec::new();
+    for case in validation::validation_cases().map_err(|e| e.to_string())? {
+        if let Some(out) = outputs.get(&case.name) {
+            let (parameters, _) = report::case_inputs(&case, wheels).map_err(|e| e.to_string())?;
+            rows.push(report::case_row(&case, &parameters, out).map_err(|e| e.to_string())?);
+        }
+    }
+    Ok(rows)
+}
+
+fn print_body_report(r: &BodyReport, paper_elements: Option<f64>) {
+    let paper = paper_elements.map(|n| format!(" (paper: {n:.0})")).unwrap_or_default();
+    println!("wheel {} seed {}", r.designation, r.seed);
+    println!("  elements N_DE          {}{paper}; packed with margins: {}", r.n_elements, r.n_elements_packed);
+    println!("  volume fraction V_g    {:.4} (target {:.4})", r.volume_fraction, r.volume_fraction_target);
+    println!("  mean diameter          {:.4} mm (target {:.4} mm)", r.mean_diameter_mm, r.mean_diameter_target_mm);
+    println!("  grain-size range       {:.4} .. {:.4} mm", r.diameter_range_mm[0], r.diameter_range_mm[1]);
+    println!("  mean coordination      {:.2}", r.coordination);
+    println!(
+        "  fabric eigenvalues     {:.4} {:.4} {:.4}",
+        r.fabric_eigenvalues[0], r.fabric_eigenvalues[1], r.fabric_eigenvalues[2]
+    );
+    println!("  sub-region V_g spread  {:.2}% (largest |V_k/mean - 1| of 8)", 100.0 * r.sub_region_spread);
+    println!("  beams                  {}", r.n_beams);
+    println!("  dense packing fraction {:.4}, shrink factor r {:.4}", r.dense_volume_fraction, r.shrink_factor);
+    println!(
+        "  beams: r_mu {:.4}, E_mu {:.1} GPa (E_s {:.1} GPa)",
+        r.beam_radius_ratio, r.beam_modulus_gpa, r.young_modulus_gpa
+    );
+    println!("  build (pack + bond)    {:.2} s", r.build_s);
+}
+
+fn print_outputs(o: &grinding_contact::model::ContactOutputs) {
+    println!("contact length l_c       {:.3} ± {:.3} mm", o.contact_length * 1e3, o.contact_length_std * 1e3);
+    println!("geometric length l_g     {:.3} mm", o.geometric_contact_length * 1e3);
+    println!("effective depth a_e      {:.2} um", o.effective_depth * 1e6);
+    println!("max penetration dMAX     {:.2} ± {:.2} um", o.peak_penetration * 1e6, o.peak_penetration_std * 1e6);
+    println!("grit deflection max/mean {:.3} / {:.3} um", o.deflection_max * 1e6, o.deflection_mean * 1e6);
+    println!("grits in contact N_c     {:.1}", o.contacts_mean);
+    println!("dynamic density G_dyn    {:.2} 1/mm2", o.grain_density * 1e-6);
+    println!("grit force mean/max      {:.2} / {:.2} N", o.force_mean, o.force_max);
+    println!("apparent pressure        {:.2} MPa", o.apparent_pressure * 1e-6);
+    println!("contact stiffness        {:.3} N/(mm um)", o.contact_stiffness * 1e-9);
+    println!("residual                 {:.1e} (converged: {})", o.residual, o.converged);
+    if o.tip_overloaded {
+        println!("warning: a grit penetrated beyond its tip radius rho_s (force capped)");
+    }
+}
