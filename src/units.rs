@@ -88,6 +88,63 @@ pub fn n_per_m2_to_n_per_mm_um(n_per_m2: f64) -> f64 {
     n_per_m2 / N_PER_M2_PER_N_PER_MM_UM
 }
 
+/// A unit of the shipped data files, for reading a decimal cell straight into SI.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Unit {
+    /// Already SI, or dimensionless.
+    Si,
+    /// Percent, read as a fraction.
+    Percent,
+    /// mm.
+    Millimetre,
+    /// um.
+    Micrometre,
+    /// N/mm (specific force).
+    NewtonPerMillimetre,
+    /// GPa.
+    Gigapascal,
+    /// MPa.
+    Megapascal,
+    /// grits/mm^2.
+    PerSquareMillimetre,
+    /// N/(mm um) (stiffness per unit width).
+    NewtonPerMillimetreMicrometre,
+}
+
+impl Unit {
+    /// Power of ten from this unit to SI: value_SI = value * 10^exponent.
+    pub fn decimal_exponent(self) -> i32 {
+        match self {
+            Unit::Si => 0,
+            Unit::Percent => -2,
+            Unit::Millimetre => -3,
+            Unit::Micrometre => -6,
+            Unit::NewtonPerMillimetre => 3,
+            Unit::Gigapascal => 9,
+            Unit::Megapascal => 6,
+            Unit::PerSquareMillimetre => 6,
+            Unit::NewtonPerMillimetreMicrometre => 9,
+        }
+    }
+
+    /// Reads a decimal number written in this unit and returns it in SI, correctly rounded:
+    /// the power of ten is moved into the decimal exponent before the one conversion to binary,
+    /// so `"2.24"` in mm gives exactly the literal `2.24e-3` (dividing the double 2.24 by 1000
+    /// would not). `None` if `text` is not a finite number.
+    pub fn parse_to_si(self, text: &str) -> Option<f64> {
+        let text = text.trim();
+        if !text.parse::<f64>().ok()?.is_finite() {
+            return None;
+        }
+        let (mantissa, exponent) = match text.find(['e', 'E']) {
+            Some(i) => (&text[..i], text[i + 1..].parse::<i32>().ok()?),
+            None => (text, 0),
+        };
+        let shifted = format!("{mantissa}e{}", exponent.checked_add(self.decimal_exponent())?);
+        shifted.parse::<f64>().ok().filter(|v| v.is_finite())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -106,7 +163,8 @@ mod tests {
 
     #[test]
     fn conversions_round_trip_within_one_ulp() {
-        let pairs: [(fn(f64) -> f64, fn(f64) -> f64); 7] = [
+        type Conversion = fn(f64) -> f64;
+        let pairs: [(Conversion, Conversion); 7] = [
             (mm_to_m, m_to_mm),
             (um_to_m, m_to_um),
             (n_per_mm_to_n_per_m, n_per_m_to_n_per_mm),
@@ -120,6 +178,21 @@ mod tests {
                 let y = back(to(x));
                 assert!((y - x).abs() <= 2.0 * f64::EPSILON * x, "{x} -> {y}");
             }
+        }
+    }
+
+    #[test]
+    fn decimal_cells_read_into_si_exactly_as_the_si_literal() {
+        assert_eq!(Unit::Millimetre.parse_to_si("2.24"), Some(2.24e-3));
+        assert_eq!(Unit::Millimetre.parse_to_si("5.1"), Some(5.1e-3));
+        assert_eq!(Unit::Millimetre.parse_to_si("4.06"), Some(4.06e-3));
+        assert_eq!(Unit::Micrometre.parse_to_si("0.39"), Some(0.39e-6));
+        assert_eq!(Unit::Percent.parse_to_si("48"), Some(0.48));
+        assert_eq!(Unit::NewtonPerMillimetreMicrometre.parse_to_si("2.2"), Some(2.2e9));
+        assert_eq!(Unit::Gigapascal.parse_to_si(" 1.75E2 "), Some(175e9));
+        assert_eq!(Unit::Si.parse_to_si("-0.5"), Some(-0.5));
+        for bad in ["", "x", "1.2.3", "inf", "NaN", "1e", "1e99999999999", "e5", "1e400"] {
+            assert_eq!(Unit::Millimetre.parse_to_si(bad), None, "{bad:?}");
         }
     }
 

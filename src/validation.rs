@@ -1,1 +1,644 @@
-//! (to be written)
+//! The paper's validation cases (Tables 1 and 3) and wheels, read from the CSV files shipped
+//! in `data/` (embedded at compile time), in SI units, and the model parameters of each case.
+//!
+//! Empty cells read as `None`. Every unit conversion goes through [`crate::units`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::parameters::{Loads, ModelParameters};
+use crate::units::Unit;
+use crate::wheel::{Designation, WheelProperties};
+
+const VALIDATION_CASES_CSV: &str = include_str!("../data/validation_cases.csv");
+const WHEELS_CSV: &str = include_str!("../data/wheels.csv");
+const PROCESS_CSV: &str = include_str!("../data/process.csv");
+
+/// Measured results of one case (paper Table 3, APS method).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Experiment {
+    /// Measured contact length l_c [m].
+    pub contact_length: f64,
+    /// Measured dynamic grain density G_dyn [1/m^2].
+    pub grain_density: f64,
+}
+
+/// The paper's own DEM results for one case (paper Table 3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PaperDem {
+    /// Simulated contact length l_c [m].
+    pub contact_length: f64,
+    /// Maximum grit penetration delta_MAX [m].
+    pub peak_penetration: f64,
+    /// Grits in contact N_c (mean of the paper's four wheels) [-].
+    pub contacts: f64,
+    /// Simulated dynamic grain density G_dyn [1/m^2].
+    pub grain_density: f64,
+}
+
+/// One validation case: a wheel, a dressing and a grinding condition (paper Tables 1, 3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ValidationCase {
+    /// Case name, e.g. `A46I8V-M-10`.
+    pub name: String,
+    /// Wheel designation, a key of [`wheel_records`].
+    pub wheel: String,
+    /// Dressing condition: `C` coarse, `M` medium, `F` fine.
+    pub dressing: char,
+    /// Dressing depth of cut a_d [m].
+    pub dressing_depth: f64,
+    /// Dressing feed f_d [m per revolution].
+    pub dressing_feed: f64,
+    /// Dressing overlap u_d [-].
+    pub dressing_overlap: f64,
+    /// Set depth of cut a [m].
+    pub set_depth: f64,
+    /// Specific normal force F_n' [N/m].
+    pub normal_force: f64,
+    /// Force ratio mu = F_t' / F_n' [-].
+    pub force_ratio: f64,
+    /// Geometric contact length l_g (Eq. 5) as tabulated [m].
+    pub geometric_contact_length: f64,
+    /// Effective depth of cut a_e as tabulated (l_g^2 / d_s) [m].
+    pub effective_depth: f64,
+    /// Maximum uncut chip thickness h_cu,MAX (Table 1) [m]; `None` where the paper gives none.
+    pub max_uncut_chip_thickness: Option<f64>,
+    /// Bond-fracture dimension d_b (Table 1) [m]; `None` where the paper gives none.
+    pub bond_fracture_depth: Option<f64>,
+    /// Measured results, where the paper has them (A46I8V only).
+    pub experiment: Option<Experiment>,
+    /// The paper's DEM results, where it gives them (A46I8V only).
+    pub paper_dem: Option<PaperDem>,
+}
+
+/// One wheel of paper Table 1 and Table 2.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WheelRecord {
+    /// Designation, e.g. `A46I8V`.
+    pub designation: String,
+    /// Wheel diameter d_s [m].
+    pub diameter: f64,
+    /// Wheel width [m].
+    pub width: f64,
+    /// Bore diameter [m].
+    pub bore: f64,
+    /// Volume fraction of abrasive V_g [-].
+    pub volume_fraction: f64,
+    /// Mean grain diameter d_g as printed [m].
+    pub mean_grain_diameter: f64,
+    /// Young's modulus E_s [Pa].
+    pub young_modulus: f64,
+    /// Poisson's ratio nu_s [-].
+    pub poisson_ratio: f64,
+    /// Bulk density [kg/m^3].
+    pub density: f64,
+    /// Diameter d_s of the paper's DEM model [m].
+    pub model_diameter: f64,
+    /// Width b_s of the paper's DEM slice [m].
+    pub model_width: f64,
+    /// Height h_s of the paper's DEM slice [m].
+    pub model_height: f64,
+    /// Number of elements N_DE of the paper's DEM model [-].
+    pub model_elements: f64,
+    /// Mean cutting-edge sharpness radius rho_s [m].
+    pub sharpness_radius_mean: f64,
+    /// Standard deviation of rho_s [m].
+    pub sharpness_radius_std: f64,
+    /// Beam Poisson's ratio nu_mu (Table 2) [-].
+    pub beam_poisson_ratio: f64,
+    /// Beam radius ratio r_mu (Table 2) [-].
+    pub beam_radius_ratio: f64,
+    /// Beam Young's modulus E_mu (Table 2) [Pa].
+    pub beam_young_modulus: f64,
+}
+
+/// One row of `process.csv` as written (value and unit as text).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProcessQuantity {
+    /// What it is, in words.
+    pub quantity: String,
+    /// Paper symbol (empty for descriptive rows).
+    pub symbol: String,
+    /// Value as printed; `a/b/c` for coarse/medium/fine.
+    pub value: String,
+    /// Unit as printed.
+    pub unit: String,
+    /// Where in the paper.
+    pub source: String,
+}
+
+/// All validation cases, in file order (paper Table 3).
+pub fn validation_cases() -> Result<Vec<ValidationCase>> {
+    let name = "validation_cases.csv";
+    let table = Table::parse(name, VALIDATION_CASES_CSV)?;
+    table.rows().map(|row| read_case(&row)).collect()
+}
+
+/// The validation case `name` (e.g. `A46I8V-M-10`).
+pub fn case(name: &str) -> Result<ValidationCase> {
+    let cases = validation_cases()?;
+    if let Some(found) = cases.iter().find(|c| c.name == name) {
+        return Ok(found.clone());
+    }
+    let names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
+    Err(Error::OutOfRange {
+        field: "validation_case",
+        value: name.to_string(),
+        allowed: format!("one of {}", names.join(", ")),
+    })
+}
+
+/// Both wheels of paper Table 1.
+pub fn wheel_records() -> Result<Vec<WheelRecord>> {
+    let table = Table::parse("wheels.csv", WHEELS_CSV)?;
+    table.rows().map(|row| read_wheel(&row)).collect()
+}
+
+/// The wheel record of `designation`.
+pub fn wheel_record(designation: &str) -> Result<WheelRecord> {
+    let records = wheel_records()?;
+    let names: Vec<String> = records.iter().map(|r| r.designation.clone()).collect();
+    records.into_iter().find(|r| r.designation == designation).ok_or_else(|| Error::OutOfRange {
+        field: "wheel",
+        value: designation.to_string(),
+        allowed: format!("one of {}", names.join(", ")),
+    })
+}
+
+/// Every row of `process.csv`.
+pub fn process_quantities() -> Result<Vec<ProcessQuantity>> {
+    let table = Table::parse("process.csv", PROCESS_CSV)?;
+    table
+        .rows()
+        .map(|row| {
+            Ok(ProcessQuantity {
+                quantity: row.text("quantity")?.to_string(),
+                symbol: row.text("symbol")?.to_string(),
+                value: row.text("value")?.to_string(),
+                unit: row.text("unit")?.to_string(),
+                source: row.text("source")?.to_string(),
+            })
+        })
+        .collect()
+}
+
+/// The value(s) of the process quantity with paper symbol `symbol`, in SI: one value, or
+/// three for coarse/medium/fine (written `a/b/c`).
+pub fn process_values(symbol: &str) -> Result<Vec<f64>> {
+    let name = "process.csv";
+    let quantities = process_quantities()?;
+    let Some(q) = quantities.iter().find(|q| q.symbol == symbol) else {
+        let symbols: Vec<&str> =
+            quantities.iter().map(|q| q.symbol.as_str()).filter(|s| !s.is_empty()).collect();
+        return Err(Error::OutOfRange {
+            field: "process_symbol",
+            value: symbol.to_string(),
+            allowed: format!("one of {}", symbols.join(", ")),
+        });
+    };
+    let unit = match q.unit.as_str() {
+        "m/s" | "-" => Unit::Si,
+        "mm" | "mm/rev" => Unit::Millimetre,
+        "um" => Unit::Micrometre,
+        "MPa" => Unit::Megapascal,
+        "N/(mm*um)" => Unit::NewtonPerMillimetreMicrometre,
+        other => {
+            return Err(Error::Data { name, message: format!("{symbol}: unknown unit {other:?}") })
+        }
+    };
+    q.value
+        .split('/')
+        .map(|v| {
+            unit.parse_to_si(v).ok_or_else(|| Error::Data {
+                name,
+                message: format!("{symbol}: {:?} is not a number", q.value),
+            })
+        })
+        .collect()
+}
+
+/// The bond-fracture dimension d_b of a case [m]: the table's, or, where the table gives none
+/// (A46I8V coarse), Malkin's Eq. 3 solved for d_b, d_b = d_g (1 - G_dyn / G_o), with the mean
+/// measured G_dyn of the cases of the same wheel and dressing (C-10 and C-20: 1.43
+/// grits/mm^2) and G_o = 6 V_g / (pi d_g^2) (Eq. 4), d_g from Eq. 6 and V_g from Eq. 8. For
+/// A46I8V coarse this gives about 274 um.
+pub fn bond_fracture_depth_for_case(case: &ValidationCase) -> Result<f64> {
+    if let Some(d_b) = case.bond_fracture_depth {
+        return Ok(d_b);
+    }
+    let measured: Vec<f64> = validation_cases()?
+        .iter()
+        .filter(|c| c.wheel == case.wheel && c.dressing == case.dressing)
+        .filter_map(|c| c.experiment.map(|e| e.grain_density))
+        .collect();
+    if measured.is_empty() {
+        return Err(Error::Data {
+            name: "validation_cases.csv",
+            message: format!("{}: neither d_b nor a measured G_dyn to derive it from", case.name),
+        });
+    }
+    let g_dyn = measured.iter().sum::<f64>() / measured.len() as f64;
+    let wheel = crate::parameters::WheelParameters {
+        designation: case.wheel.clone(),
+        ..Default::default()
+    };
+    WheelProperties::from_parameters(&wheel)?.bond_fracture_depth(g_dyn)
+}
+
+/// The model parameters and loads of a validation case: [`ModelParameters::default`] with the
+/// case's wheel (designation, density, nu_s, slice d_s x b_s x h_s, sharpness radius rho_s),
+/// dressing (a_d, f_d, u_d, d_b from [`bond_fracture_depth_for_case`]) and h_cu,MAX (`None`
+/// where the table gives none, so that the model computes Eq. 18 from the grit spacing L);
+/// loads F_n', F_t' = mu F_n' and a.
+pub fn parameters_for_case(case: &ValidationCase) -> Result<(ModelParameters, Loads)> {
+    let wheel = wheel_record(&case.wheel)?;
+    let mut p = ModelParameters::default();
+    p.wheel.designation = case.wheel.clone();
+    p.wheel.density = Some(wheel.density);
+    p.wheel.poisson_ratio = wheel.poisson_ratio;
+    p.geometry.wheel_diameter = wheel.model_diameter;
+    p.geometry.slice_width = Some(wheel.model_width);
+    p.geometry.slice_height = wheel.model_height;
+    p.contact.sharpness_radius = wheel.sharpness_radius_mean;
+    p.dressing.depth = case.dressing_depth;
+    p.dressing.feed = case.dressing_feed;
+    p.dressing.overlap = Some(case.dressing_overlap);
+    p.dressing.bond_fracture_depth = Some(bond_fracture_depth_for_case(case)?);
+    p.dressing.measured_grain_density = None;
+    p.process.max_uncut_chip_thickness = case.max_uncut_chip_thickness;
+    let loads = Loads {
+        normal_force: case.normal_force,
+        tangential_force: case.force_ratio * case.normal_force,
+        set_depth: case.set_depth,
+    };
+    Ok((p, loads))
+}
+
+fn read_case(row: &Row<'_>) -> Result<ValidationCase> {
+    let dressing = match row.text("dressing")? {
+        "C" => 'C',
+        "M" => 'M',
+        "F" => 'F',
+        other => return Err(row.error(format!("dressing {other:?}: allowed C, M or F"))),
+    };
+    let experiment = match (
+        row.optional("exp_l_c_mm", Unit::Millimetre)?,
+        row.optional("exp_G_dyn_per_mm2", Unit::PerSquareMillimetre)?,
+    ) {
+        (None, None) => None,
+        (Some(contact_length), Some(grain_density)) => {
+            Some(Experiment { contact_length, grain_density })
+        }
+        _ => return Err(row.error("experiment: give both l_c and G_dyn or neither".into())),
+    };
+    let dem = [
+        row.optional("paper_dem_l_c_mm", Unit::Millimetre)?,
+        row.optional("paper_dem_delta_max_um", Unit::Micrometre)?,
+        row.optional("paper_dem_N_c", Unit::Si)?,
+        row.optional("paper_dem_G_dyn_per_mm2", Unit::PerSquareMillimetre)?,
+    ];
+    let paper_dem = match dem {
+        [None, None, None, None] => None,
+        [Some(contact_length), Some(peak_penetration), Some(contacts), Some(grain_density)] => {
+            Some(PaperDem { contact_length, peak_penetration, contacts, grain_density })
+        }
+        _ => return Err(row.error("paper DEM: give all four results or none".into())),
+    };
+    Ok(ValidationCase {
+        name: row.text("case")?.to_string(),
+        wheel: row.text("wheel")?.to_string(),
+        dressing,
+        dressing_depth: row.number("a_d_um", Unit::Micrometre)?,
+        dressing_feed: row.number("f_d_mm_per_rev", Unit::Millimetre)?,
+        dressing_overlap: row.number("u_d", Unit::Si)?,
+        set_depth: row.number("a_set_um", Unit::Micrometre)?,
+        normal_force: row.number("Fn_N_per_mm", Unit::NewtonPerMillimetre)?,
+        force_ratio: row.number("mu", Unit::Si)?,
+        geometric_contact_length: row.number("l_g_mm", Unit::Millimetre)?,
+        effective_depth: row.number("a_e_um", Unit::Micrometre)?,
+        max_uncut_chip_thickness: row.optional("h_cu_max_um", Unit::Micrometre)?,
+        bond_fracture_depth: row.optional("d_b_um", Unit::Micrometre)?,
+        experiment,
+        paper_dem,
+    })
+}
+
+fn read_wheel(row: &Row<'_>) -> Result<WheelRecord> {
+    let designation = row.text("wheel")?.to_string();
+    let parsed = Designation::parse(&designation)?;
+    let mut from_columns = String::new();
+    for column in ["abrasive", "mesh", "grade", "structure", "bond"] {
+        from_columns.push_str(row.text(column)?);
+    }
+    if from_columns != parsed.to_string() || designation != from_columns {
+        return Err(row.error(format!(
+            "wheel {designation:?} disagrees with its abrasive..bond columns {from_columns:?}"
+        )));
+    }
+    Ok(WheelRecord {
+        designation,
+        diameter: row.number("d_s_mm", Unit::Millimetre)?,
+        width: row.number("width_mm", Unit::Millimetre)?,
+        bore: row.number("bore_mm", Unit::Millimetre)?,
+        volume_fraction: row.number("V_g_percent", Unit::Percent)?,
+        mean_grain_diameter: row.number("d_g_mm", Unit::Millimetre)?,
+        young_modulus: row.number("E_s_GPa", Unit::Gigapascal)?,
+        poisson_ratio: row.number("nu_s", Unit::Si)?,
+        density: row.number("density_kg_per_m3", Unit::Si)?,
+        model_diameter: row.number("model_d_s_mm", Unit::Millimetre)?,
+        model_width: row.number("model_b_s_mm", Unit::Millimetre)?,
+        model_height: row.number("model_h_s_mm", Unit::Millimetre)?,
+        model_elements: row.number("model_N_DE", Unit::Si)?,
+        sharpness_radius_mean: row.number("rho_s_mean_um", Unit::Micrometre)?,
+        sharpness_radius_std: row.number("rho_s_std_um", Unit::Micrometre)?,
+        beam_poisson_ratio: row.number("beam_nu_mu", Unit::Si)?,
+        beam_radius_ratio: row.number("beam_r_mu", Unit::Si)?,
+        beam_young_modulus: row.number("beam_E_mu_GPa", Unit::Gigapascal)?,
+    })
+}
+
+/// A comma-separated table with a header line (no quoting: the shipped files need none).
+struct Table<'a> {
+    name: &'static str,
+    header: Vec<&'a str>,
+    rows: Vec<(usize, Vec<&'a str>)>,
+}
+
+impl<'a> Table<'a> {
+    fn parse(name: &'static str, text: &'a str) -> Result<Self> {
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .map(|(i, l)| (i + 1, l.trim_end_matches('\r')))
+            .filter(|(_, l)| !l.trim().is_empty());
+        let Some((_, header)) = lines.next() else {
+            return Err(Error::Data { name, message: "empty file".into() });
+        };
+        let header: Vec<&str> = header.split(',').map(str::trim).collect();
+        let mut rows = Vec::new();
+        for (number, line) in lines {
+            let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+            if cells.len() != header.len() {
+                return Err(Error::Data {
+                    name,
+                    message: format!(
+                        "line {number}: {} cells, the header has {}",
+                        cells.len(),
+                        header.len()
+                    ),
+                });
+            }
+            rows.push((number, cells));
+        }
+        Ok(Self { name, header, rows })
+    }
+
+    fn rows(&self) -> impl Iterator<Item = Row<'_>> {
+        self.rows.iter().map(move |(line, cells)| Row { table: self, line: *line, cells })
+    }
+}
+
+struct Row<'t> {
+    table: &'t Table<'t>,
+    line: usize,
+    cells: &'t [&'t str],
+}
+
+impl<'t> Row<'t> {
+    fn error(&self, message: String) -> Error {
+        Error::Data { name: self.table.name, message: format!("line {}: {message}", self.line) }
+    }
+
+    fn text(&self, column: &str) -> Result<&'t str> {
+        match self.table.header.iter().position(|h| *h == column) {
+            // Every row has as many cells as the header (checked in `Table::parse`).
+            Some(i) => Ok(self.cells[i]),
+            None => {
+                Err(Error::Data { name: self.table.name, message: format!("no column {column:?}") })
+            }
+        }
+    }
+
+    /// The cell of `column` in SI, `None` when empty.
+    fn optional(&self, column: &str, unit: Unit) -> Result<Option<f64>> {
+        let cell = self.text(column)?;
+        if cell.is_empty() {
+            return Ok(None);
+        }
+        match unit.parse_to_si(cell) {
+            Some(v) => Ok(Some(v)),
+            None => Err(self.error(format!("{column} = {cell:?} is not a number"))),
+        }
+    }
+
+    /// The cell of `column` in SI, which must not be empty.
+    fn number(&self, column: &str, unit: Unit) -> Result<f64> {
+        self.optional(column, unit)?
+            .ok_or_else(|| self.error(format!("{column} is empty: a value is required")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parameters::{ContactParameters, DressingParameters, ProcessParameters};
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs()
+    }
+
+    #[test]
+    fn the_paper_has_twelve_cases_with_unique_names() {
+        let cases = validation_cases().unwrap();
+        assert_eq!(cases.len(), 12);
+        let mut names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), 12);
+        for c in &cases {
+            assert_eq!(
+                c.name,
+                format!(
+                    "{}-{}-{}",
+                    c.wheel,
+                    c.dressing,
+                    crate::units::m_to_um(c.set_depth).round()
+                )
+            );
+        }
+    }
+
+    #[test]
+    fn only_the_a46i8v_cases_have_measurements_and_paper_dem_results() {
+        for c in validation_cases().unwrap() {
+            let a46 = c.wheel == "A46I8V";
+            assert!(c.wheel == "A46I8V" || c.wheel == "A60K7V", "{}", c.name);
+            assert_eq!(c.experiment.is_some(), a46, "{}", c.name);
+            assert_eq!(c.paper_dem.is_some(), a46, "{}", c.name);
+        }
+    }
+
+    #[test]
+    fn cells_are_read_in_si_units() {
+        let c = case("A46I8V-M-10").unwrap();
+        assert_eq!(c.dressing, 'M');
+        assert_eq!(c.dressing_depth, 20e-6);
+        assert_eq!(c.dressing_feed, 0.4e-3);
+        assert_eq!(c.normal_force, 9.3e3);
+        assert_eq!(c.max_uncut_chip_thickness, Some(0.39e-6));
+        assert_eq!(c.bond_fracture_depth, Some(243e-6));
+        let e = c.experiment.unwrap();
+        assert!(rel(e.contact_length, 2.96e-3) < 1e-15 && rel(e.grain_density, 2.05e6) < 1e-15);
+        let d = c.paper_dem.unwrap();
+        assert_eq!((d.contacts, d.peak_penetration), (18.4, 4.78e-6));
+        let coarse = case("A46I8V-C-10").unwrap();
+        assert_eq!((coarse.max_uncut_chip_thickness, coarse.bond_fracture_depth), (None, None));
+    }
+
+    #[test]
+    fn unknown_case_name_lists_the_valid_ones() {
+        let message = case("A46I8V-X-10").unwrap_err().to_string();
+        assert!(message.contains("A46I8V-M-10") && message.contains("A60K7V-F-20"), "{message}");
+    }
+
+    #[test]
+    fn geometric_contact_length_with_machine_stiffness_matches_table_3_within_1_percent() {
+        let k_m = ProcessParameters::default().machine_stiffness;
+        for c in validation_cases().unwrap() {
+            let d_s = wheel_record(&c.wheel).unwrap().diameter;
+            let a_e = c.set_depth - c.normal_force / k_m; // Eq. 24
+            let l_g = (d_s * a_e).sqrt(); // Eq. 5
+            let error = rel(l_g, c.geometric_contact_length);
+            assert!(
+                error < 0.01,
+                "{}: l_g {l_g} vs {} ({error})",
+                c.name,
+                c.geometric_contact_length
+            );
+        }
+    }
+
+    #[test]
+    fn tabulated_effective_depth_is_l_g_squared_over_d_s() {
+        for c in validation_cases().unwrap() {
+            let d_s = wheel_record(&c.wheel).unwrap().diameter;
+            let a_e = c.geometric_contact_length.powi(2) / d_s;
+            // a_e is printed to 0.01 um.
+            assert!((a_e - c.effective_depth).abs() <= 0.005e-6, "{}", c.name);
+        }
+    }
+
+    #[test]
+    fn coarse_a46i8v_bond_fracture_depth_from_eq_3_is_274_um() {
+        let d_b = bond_fracture_depth_for_case(&case("A46I8V-C-10").unwrap()).unwrap();
+        assert!((d_b - 274e-6).abs() < 0.5e-6, "d_b = {d_b}");
+        let (p, _) = parameters_for_case(&case("A46I8V-C-20").unwrap()).unwrap();
+        assert_eq!(p.dressing.bond_fracture_depth, Some(d_b));
+        assert_eq!(p.process.max_uncut_chip_thickness, None);
+    }
+
+    #[test]
+    fn eq_3_with_the_measured_grain_density_reproduces_the_medium_d_b() {
+        // Eq. 3 with the mean measured G_dyn of M-10 and M-20 gives Table 1's 243 um (the
+        // same route for fine dressing gives 221 um against the table's 233 um, so only the
+        // medium row is a check of the route).
+        let c = case("A46I8V-M-10").unwrap();
+        let tabulated = c.bond_fracture_depth.unwrap();
+        let derived =
+            bond_fracture_depth_for_case(&ValidationCase { bond_fracture_depth: None, ..c })
+                .unwrap();
+        assert!((derived - tabulated).abs() < 1e-6, "{derived} vs {tabulated}");
+    }
+
+    #[test]
+    fn defaults_are_the_a46i8v_m_10_case() {
+        let (p, loads) = parameters_for_case(&case("A46I8V-M-10").unwrap()).unwrap();
+        let mut expected = ModelParameters::default();
+        expected.dressing.overlap = Some(2.0); // default None means b_d / f_d = 2
+        assert_eq!(p, expected);
+        assert_eq!(loads, Loads::default());
+    }
+
+    #[test]
+    fn case_parameters_carry_the_case_and_its_wheel() {
+        let c = case("A60K7V-F-20").unwrap();
+        let (p, loads) = parameters_for_case(&c).unwrap();
+        assert_eq!(p.wheel.designation, "A60K7V");
+        assert_eq!(p.wheel.density, Some(2096.0));
+        assert_eq!(p.geometry.slice_width, Some(1.7e-3));
+        assert_eq!(p.contact.sharpness_radius, 27e-6);
+        assert_eq!((p.dressing.feed, p.dressing.overlap), (0.2e-3, Some(4.0)));
+        assert_eq!(p.dressing.bond_fracture_depth, Some(178e-6));
+        assert_eq!(p.process.max_uncut_chip_thickness, Some(0.48e-6));
+        assert_eq!((loads.normal_force, loads.set_depth), (15.8e3, 20e-6));
+        assert!(rel(loads.tangential_force, 0.49 * 15.8e3) < 1e-15);
+    }
+
+    #[test]
+    fn wheel_records_agree_with_eqs_6_8_and_the_grade_table() {
+        let records = wheel_records().unwrap();
+        assert_eq!(records.len(), 2);
+        for r in records {
+            let params = crate::parameters::WheelParameters {
+                designation: r.designation.clone(),
+                ..Default::default()
+            };
+            let p = WheelProperties::from_parameters(&params).unwrap();
+            // d_g is printed to 0.001 mm.
+            assert!(
+                (p.mean_grain_diameter - r.mean_grain_diameter).abs() <= 0.5e-6,
+                "{}",
+                r.designation
+            );
+            assert!((p.volume_fraction - r.volume_fraction).abs() < 1e-15, "{}", r.designation);
+            assert_eq!(p.young_modulus, r.young_modulus, "{}", r.designation);
+            assert_eq!(p.poisson_ratio, r.poisson_ratio);
+        }
+    }
+
+    #[test]
+    fn parameter_defaults_match_process_csv() {
+        let one = |symbol: &str| {
+            let v = process_values(symbol).unwrap();
+            assert_eq!(v.len(), 1, "{symbol}");
+            v[0]
+        };
+        let process = ProcessParameters::default();
+        let dressing = DressingParameters::default();
+        let contact = ContactParameters::default();
+        assert_eq!(one("v_s"), process.cutting_speed);
+        assert_eq!(one("v_w"), process.work_speed);
+        assert!(rel(one("k_m"), process.machine_stiffness) < 1e-15);
+        assert_eq!(one("b_d"), dressing.width);
+        assert_eq!(one("rho_d"), dressing.tip_radius);
+        assert_eq!(one("a_d"), dressing.depth);
+        assert_eq!(Some(one("sigma_y")), contact.yield_stress);
+        assert!(process_values("no_such_symbol").is_err());
+    }
+
+    #[test]
+    fn cases_use_the_dressing_feeds_and_overlaps_of_process_csv() {
+        let feeds = process_values("f_d").unwrap();
+        let overlaps = process_values("u_d").unwrap();
+        for c in validation_cases().unwrap() {
+            let i = "CMF".find(c.dressing).unwrap();
+            assert_eq!(
+                (c.dressing_feed, c.dressing_overlap),
+                (feeds[i], overlaps[i]),
+                "{}",
+                c.name
+            );
+        }
+    }
+
+    #[test]
+    fn malformed_tables_are_data_errors_not_panics() {
+        assert!(matches!(Table::parse("t", ""), Err(Error::Data { .. })));
+        assert!(matches!(Table::parse("t", "a,b\n1\n"), Err(Error::Data { .. })));
+        let table = Table::parse("t", "a,b\n1,x\n").unwrap();
+        let row = table.rows().next().unwrap();
+        assert!(matches!(row.number("b", Unit::Si), Err(Error::Data { .. })));
+        assert!(matches!(row.number("c", Unit::Si), Err(Error::Data { .. })));
+        assert_eq!(row.number("a", Unit::Si).unwrap(), 1.0);
+    }
+}

@@ -1,0 +1,26 @@
+//! The data shipped in `data/` are byte-for-byte copies of the project's shared reference data
+//! (`../shared/data`, or the directory in `GRINDING_CONTACT_SHARED_DATA`), when that directory
+//! exists. The product itself never reads `../shared`.
+
+use std::path::Path;
+
+const SHIPPED: [&str; 3] = ["validation_cases.csv", "wheels.csv", "process.csv"];
+
+#[test]
+fn shipped_data_files_equal_the_shared_reference_copies() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let shared = std::env::var_os("GRINDING_CONTACT_SHARED_DATA")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| root.join("../shared/data"));
+    if !shared.is_dir() {
+        println!("skipped: {} does not exist (nothing to compare against)", shared.display());
+        return;
+    }
+    for name in SHIPPED {
+        let ours = std::fs::read(root.join("data").join(name))
+            .unwrap_or_else(|e| panic!("data/{name}: {e}"));
+        let reference = std::fs::read(shared.join(name))
+            .unwrap_or_else(|e| panic!("{}: {e}", shared.join(name).display()));
+        assert!(ours == reference, "data/{name} differs from {}", shared.join(name).display());
+    }
+}
