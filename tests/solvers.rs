@@ -19,7 +19,12 @@ const RADIUS_RATIO: f64 = 0.538;
 /// radii randomly by up to that fraction. Bottom plane (y = 0) clamped.
 fn fcc_block(cells: [usize; 3], jitter: f64, seed: u64) -> Body {
     let a = SPACING * 2f64.sqrt();
-    let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
+    let basis = [
+        [0.0, 0.0, 0.0],
+        [0.5, 0.5, 0.0],
+        [0.5, 0.0, 0.5],
+        [0.0, 0.5, 0.5],
+    ];
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut positions = Vec::new();
     let mut clamped = Vec::new();
@@ -40,7 +45,11 @@ fn fcc_block(cells: [usize; 3], jitter: f64, seed: u64) -> Body {
                         }
                     }
                     positions.push(p);
-                    let shrink = if jitter > 0.0 { rng.random_range(0.0..jitter) } else { 0.0 };
+                    let shrink = if jitter > 0.0 {
+                        rng.random_range(0.0..jitter)
+                    } else {
+                        0.0
+                    };
                     radii.push(0.5 * SPACING * (1.0 - shrink));
                 }
             }
@@ -63,8 +72,15 @@ fn fcc_block(cells: [usize; 3], jitter: f64, seed: u64) -> Body {
     }
     let volume = cells.iter().map(|&c| c as f64 * a).product::<f64>();
     let cubes: f64 = radii.iter().map(|r| r * r * r).sum();
-    let masses: Vec<f64> = radii.iter().map(|r| DENSITY * volume * r * r * r / cubes).collect();
-    let inertias = masses.iter().zip(&radii).map(|(m, r)| 0.4 * m * r * r).collect();
+    let masses: Vec<f64> = radii
+        .iter()
+        .map(|r| DENSITY * volume * r * r * r / cubes)
+        .collect();
+    let inertias = masses
+        .iter()
+        .zip(&radii)
+        .map(|(m, r)| 0.4 * m * r * r)
+        .collect();
     Body {
         positions,
         radii,
@@ -72,7 +88,10 @@ fn fcc_block(cells: [usize; 3], jitter: f64, seed: u64) -> Body {
         inertias,
         beams,
         clamped,
-        material: BeamMaterial { young_modulus: YOUNG, poisson_ratio: 0.2 },
+        material: BeamMaterial {
+            young_modulus: YOUNG,
+            poisson_ratio: 0.2,
+        },
     }
 }
 
@@ -83,7 +102,8 @@ fn top_point_load(body: &Body, count: usize, force: f64) -> Vec<f64> {
         let xs = body.positions.iter().map(|p| p.x);
         let zs = body.positions.iter().map(|p| p.z);
         let mid = |v: Vec<f64>| {
-            (v.iter().copied().fold(f64::MAX, f64::min) + v.iter().copied().fold(f64::MIN, f64::max))
+            (v.iter().copied().fold(f64::MAX, f64::min)
+                + v.iter().copied().fold(f64::MIN, f64::max))
                 / 2.0
         };
         (mid(xs.collect()), mid(zs.collect()))
@@ -114,12 +134,21 @@ fn explicit_and_static_solvers_find_the_same_equilibrium() {
     let forces = top_point_load(&body, 4, 1.0);
     let static_solver = StaticSolver::new(&body).unwrap();
     let u_static = static_solver.solve(&forces).unwrap();
-    let settings = ExplicitSettings { tolerance: 1e-5, ..ExplicitSettings::default() };
+    let settings = ExplicitSettings {
+        tolerance: 1e-5,
+        ..ExplicitSettings::default()
+    };
     let mut explicit = ExplicitSolver::new(&body, settings).unwrap();
-    let outcome = explicit.run(&mut ConstantLoad(forces.clone()), None).unwrap();
+    let outcome = explicit
+        .run(&mut ConstantLoad(forces.clone()), None)
+        .unwrap();
     let scale = max_abs(&u_static);
-    let difference: Vec<f64> =
-        outcome.displacement.iter().zip(&u_static).map(|(a, b)| a - b).collect();
+    let difference: Vec<f64> = outcome
+        .displacement
+        .iter()
+        .zip(&u_static)
+        .map(|(a, b)| a - b)
+        .collect();
     let error = max_abs(&difference) / scale;
     eprintln!(
         "elements {} beams {} steps {} residual {:.2e} dt {:.3e} s, max |u| {:.3e} m, \
@@ -133,8 +162,15 @@ fn explicit_and_static_solvers_find_the_same_equilibrium() {
         error,
         outcome.bond_updates_per_second
     );
-    assert!(outcome.converged, "explicit run did not converge: residual {}", outcome.residual);
-    assert!(error < 0.01, "explicit vs static differ by {error} of the max displacement");
+    assert!(
+        outcome.converged,
+        "explicit run did not converge: residual {}",
+        outcome.residual
+    );
+    assert!(
+        error < 0.01,
+        "explicit vs static differ by {error} of the max displacement"
+    );
 }
 
 #[test]
@@ -154,8 +190,14 @@ fn static_solution_satisfies_k_u_equals_f_to_1e_9() {
     }
     let single = solver.solve(&forces).unwrap();
     let scale = max_abs(&single);
-    let gap = many[0].iter().zip(&single).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    assert!(gap <= 1e-12 * scale, "blocked and single solves differ by {gap} (scale {scale})");
+    let gap = many[0]
+        .iter()
+        .zip(&single)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(
+        gap <= 1e-12 * scale,
+        "blocked and single solves differ by {gap} (scale {scale})"
+    );
     let s = solver.statistics();
     eprintln!(
         "free dofs {}, nnz(K) {}, nnz(L) {} ({:.1} MB), assembly {:.3} s, symbolic {:.3} s, \
@@ -190,8 +232,9 @@ fn uniform_tension_of_a_lattice_block_follows_the_lattice_young_modulus() {
     let body = fcc_block(cells, 0.0, 0);
     let a = SPACING * 2f64.sqrt();
     let top = body.positions.iter().map(|p| p.y).fold(f64::MIN, f64::max);
-    let top_elements: Vec<usize> =
-        (0..body.len()).filter(|&i| body.positions[i].y > top - 0.1 * SPACING).collect();
+    let top_elements: Vec<usize> = (0..body.len())
+        .filter(|&i| body.positions[i].y > top - 0.1 * SPACING)
+        .collect();
     let stress = 1e6; // 1 MPa, strain ~ 1e-5
     let area = cells[0] as f64 * a * cells[2] as f64 * a;
     let mut forces = vec![0.0; body.dofs()];
@@ -228,7 +271,11 @@ fn uniform_tension_of_a_lattice_block_follows_the_lattice_young_modulus() {
     let i = top_elements[0];
     assert!((u2[6 * i + 1] / u[6 * i + 1] - 2.0).abs() < 1e-9);
     assert!(strain > 0.0);
-    assert!((modulus / expected - 1.0).abs() < 0.15, "modulus ratio {}", modulus / expected);
+    assert!(
+        (modulus / expected - 1.0).abs() < 0.15,
+        "modulus ratio {}",
+        modulus / expected
+    );
 }
 
 #[test]
@@ -247,7 +294,10 @@ fn a_floating_element_is_a_solver_error_not_a_panic() {
 fn explicit_solver_throughput_benchmark() {
     let body = fcc_block([12, 12, 12], 0.05, 1);
     let forces = top_point_load(&body, 16, 1.0);
-    let settings = ExplicitSettings { max_steps: 2000, ..ExplicitSettings::default() };
+    let settings = ExplicitSettings {
+        max_steps: 2000,
+        ..ExplicitSettings::default()
+    };
     let mut explicit = ExplicitSolver::new(&body, settings).unwrap();
     let outcome = explicit.run(&mut ConstantLoad(forces), None).unwrap();
     eprintln!(

@@ -261,15 +261,17 @@ impl ExplicitSolver {
             load.forces(&self.displacement, &self.velocity, dt, &mut self.external);
             self.network.apply(&self.displacement, &mut self.internal);
             // Second half kick, damping implicit: v (1 + c Δt/2) = v_half + Δt/2 r / m.
+            // The balance sums are gathered in the same pass.
             let implicit = 1.0 / (1.0 + half * damping);
+            norms = Norms::default();
             for i in 0..dofs {
-                let w = self.inverse_mass[i];
-                self.velocity[i] = (self.velocity[i]
-                    + half * (self.external[i] - self.internal[i]) * w)
-                    * implicit;
+                let (m, w) = (self.mass[i], self.inverse_mass[i]);
+                let (k, f) = (self.internal[i], self.external[i]);
+                let v = (self.velocity[i] + half * (f - k) * w) * implicit;
+                self.velocity[i] = v;
+                norms.add(m, self.displacement[i], v, k, f);
             }
             steps += 1;
-            norms = self.norms();
             if settings.fundamental_angular_frequency.is_none() && norms.modal_mass > 0.0 {
                 let omega_squared = (norms.work / norms.modal_mass).max(0.0);
                 damping = (2.0 * settings.damping_ratio * omega_squared.sqrt()).min(max_damping);
@@ -304,21 +306,13 @@ impl ExplicitSolver {
     fn norms(&self) -> Norms {
         let mut n = Norms::default();
         for i in 0..self.mass.len() {
-            let m = self.mass[i];
-            let free = if m > 0.0 { 1.0 } else { 0.0 };
-            let (u, v, k, f) = (
+            n.add(
+                self.mass[i],
                 self.displacement[i],
                 self.velocity[i],
                 self.internal[i],
                 self.external[i],
             );
-            let r = (k - f) * free;
-            n.residual_squared += r * r;
-            n.external_squared += f * f * free;
-            n.internal_squared += k * k * free;
-            n.kinetic += 0.5 * m * v * v;
-            n.work += u * k * free;
-            n.modal_mass += m * u * u;
         }
         n
     }
@@ -338,6 +332,20 @@ struct Norms {
 }
 
 impl Norms {
+    /// Adds one DOF of mass (or inertia) `m` (0 when clamped), displacement `u`, velocity `v`,
+    /// internal force `k` = (K u)_i and external force `f`.
+    #[inline(always)]
+    fn add(&mut self, m: f64, u: f64, v: f64, k: f64, f: f64) {
+        let free = if m > 0.0 { 1.0 } else { 0.0 };
+        let r = (k - f) * free;
+        self.residual_squared += r * r;
+        self.external_squared += f * f * free;
+        self.internal_squared += k * k * free;
+        self.kinetic += 0.5 * m * v * v;
+        self.work += u * k * free;
+        self.modal_mass += m * u * u;
+    }
+
     fn residual(&self) -> f64 {
         let scale = self.external_squared.max(self.internal_squared);
         if scale > 0.0 {
