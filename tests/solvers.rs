@@ -288,12 +288,66 @@ fn a_floating_element_is_a_solver_error_not_a_panic() {
     assert!(solver.solve(&[0.0; 3]).is_err(), "wrong length is an error");
 }
 
+#[test]
+fn explicit_run_is_bit_reproducible_and_starts_balanced_from_the_static_solution() {
+    let body = fcc_block([3, 3, 3], 0.05, 5);
+    let forces = top_point_load(&body, 2, 0.5);
+    let settings = ExplicitSettings {
+        max_steps: 300,
+        ..ExplicitSettings::default()
+    };
+    let mut explicit = ExplicitSolver::new(&body, settings).unwrap();
+    let first = explicit
+        .run(&mut ConstantLoad(forces.clone()), None)
+        .unwrap();
+    let second = explicit
+        .run(&mut ConstantLoad(forces.clone()), None)
+        .unwrap();
+    assert_eq!(first.displacement, second.displacement);
+    assert_eq!(first.steps, second.steps);
+    // The static solution is already balanced for the explicit criteria: no step needed.
+    let u_static = StaticSolver::new(&body).unwrap().solve(&forces).unwrap();
+    let warm = explicit
+        .run(&mut ConstantLoad(forces.clone()), Some(&u_static))
+        .unwrap();
+    assert!(
+        warm.converged && warm.steps == 0,
+        "{} steps, residual {}",
+        warm.steps,
+        warm.residual
+    );
+    assert!(explicit
+        .run(&mut ConstantLoad(forces), Some(&[0.0; 5]))
+        .is_err());
+    let bad = ExplicitSettings {
+        time_step_fraction: 1.5,
+        ..ExplicitSettings::default()
+    };
+    assert!(ExplicitSolver::new(&body, bad).is_err());
+}
+
 /// Throughput figure in release: `cargo test --release --test solvers -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn explicit_solver_throughput_benchmark() {
     let body = fcc_block([12, 12, 12], 0.05, 1);
     let forces = top_point_load(&body, 16, 1.0);
+    let factor = StaticSolver::new(&body).unwrap();
+    let s = factor.statistics();
+    eprintln!(
+        "static: free dofs {}, nnz(K) {}, nnz(L) {} ({:.1} MB), assembly {:.3} s, \
+         symbolic {:.3} s, numeric {:.3} s",
+        s.free_dofs,
+        s.matrix_nonzeros,
+        s.factor_nonzeros,
+        s.factor_bytes as f64 / 1e6,
+        s.assembly_seconds,
+        s.symbolic_seconds,
+        s.numeric_seconds
+    );
+    let start = std::time::Instant::now();
+    let _ = factor.solve(&forces).unwrap();
+    eprintln!("static: one solve {:.3} s", start.elapsed().as_secs_f64());
     let settings = ExplicitSettings {
         max_steps: 2000,
         ..ExplicitSettings::default()
