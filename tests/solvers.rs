@@ -363,3 +363,26 @@ fn explicit_solver_throughput_benchmark() {
         outcome.bond_updates_per_second
     );
 }
+
+/// Factor size for a slab shaped like the wheel segment (2.5 × 5 × 30 mm, ~12,000 elements):
+/// `cargo test --release --test solvers -- --ignored --nocapture slab`.
+#[test]
+#[ignore]
+fn static_factorisation_of_a_wheel_like_slab_benchmark() {
+    let body = fcc_block([5, 10, 60], 0.05, 2);
+    let factor = StaticSolver::new(&body).unwrap();
+    let s = factor.statistics();
+    eprintln!(
+        "slab: {} elements, {:?}, free dofs {}, nnz(K) {}, nnz(L) {} ({:.1} MB), assembly {:.3} s, \
+         symbolic {:.3} s, numeric {:.3} s",
+        body.len(),
+        s.ordering,
+        s.free_dofs,
+        s.matrix_nonzeros,
+        s.factor_nonzeros,
+        s.factor_bytes as f64 / 1e6,
+        s.assembly_seconds,
+        s.symbolic_seconds,
+        s.numeric_seconds
+    );
+}

@@ -7,7 +7,7 @@ pub mod explicit;
 pub mod static_solver;
 
 pub use explicit::{ConstantLoad, ExplicitOutcome, ExplicitSettings, ExplicitSolver, ExternalLoad};
-pub use static_solver::{FactorStatistics, StaticSolver};
+pub use static_solver::{FactorStatistics, Ordering, StaticSolver};
 
 use crate::body::beam::{BeamKernel, BeamStiffness};
 use crate::body::{Body, DOFS_PER_ELEMENT};

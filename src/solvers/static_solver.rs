@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
     SymmetricOrdering,
@@ -20,6 +21,15 @@ use crate::body::beam::global_stiffness;
 use crate::body::{Body, DOFS_PER_ELEMENT};
 use crate::error::{Error, Result};
 
+/// Fill-reducing orderings tried before the factorisation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ordering {
+    /// faer's approximate minimum degree on the scalar matrix.
+    MinimumDegree,
+    /// Recursive coordinate bisection of the elements with beam separators ordered last.
+    NestedDissection,
+}
+
 /// Size and cost of the factorisation, for reporting.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FactorStatistics {
@@ -31,6 +41,8 @@ pub struct FactorStatistics {
     pub factor_nonzeros: usize,
     /// Memory of the factor's values [bytes] (8 per entry; index arrays not counted).
     pub factor_bytes: usize,
+    /// Fill-reducing ordering chosen (the one with the smaller factor).
+    pub ordering: Ordering,
     /// Wall time of assembly [s].
     pub assembly_seconds: f64,
     /// Wall time of the ordering and symbolic analysis [s].
@@ -145,13 +157,29 @@ impl StaticSolver {
             None,
             &row_idx,
         );
-        let symbolic = factorize_symbolic_cholesky(
+        let symbolic_error = |e| Error::Solver(format!("symbolic factorisation failed: {e:?}"));
+        let amd = factorize_symbolic_cholesky(
             pattern,
             Side::Lower,
             SymmetricOrdering::Amd,
             CholeskySymbolicParams::default(),
         )
-        .map_err(|e| Error::Solver(format!("symbolic factorisation failed: {e:?}")))?;
+        .map_err(symbolic_error)?;
+        // Geometric nested dissection usually fills less on 3D bodies; keep the smaller factor.
+        let (forward, inverse) = nested_dissection(body, &reduced_element, &neighbours);
+        let permutation = PermRef::new_checked(&forward, &inverse, reduced_dofs);
+        let dissected = factorize_symbolic_cholesky(
+            pattern,
+            Side::Lower,
+            SymmetricOrdering::Custom(permutation),
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(symbolic_error)?;
+        let (symbolic, ordering) = if dissected.len_val() < amd.len_val() {
+            (dissected, Ordering::NestedDissection)
+        } else {
+            (amd, Ordering::MinimumDegree)
+        };
         let symbolic_seconds = start.elapsed().as_secs_f64();
 
         let start = Instant::now();
@@ -194,6 +222,7 @@ impl StaticSolver {
             matrix_nonzeros: values.len(),
             factor_nonzeros: factor.len(),
             factor_bytes: factor.len() * std::mem::size_of::<f64>(),
+            ordering,
             assembly_seconds,
             symbolic_seconds,
             numeric_seconds,
@@ -290,5 +319,171 @@ impl StaticSolver {
         } else {
             r2.sqrt()
         })
+    }
+}
+
+/// Nested-dissection ordering of the reduced system from the element positions: split the
+/// elements at the median of their longest extent, order the two halves recursively and the
+/// separator (the elements of the first half bonded across) last; each element keeps its six
+/// DOFs together. Returns (forward, inverse) DOF permutations (forward[new] = old).
+fn nested_dissection(
+    body: &Body,
+    reduced_element: &[usize],
+    neighbours: &[Vec<usize>],
+) -> (Vec<usize>, Vec<usize>) {
+    const LEAF: usize = 32;
+    let free = neighbours.len();
+    let mut positions = vec![[0.0f64; 3]; free];
+    for (element, &r) in reduced_element.iter().enumerate() {
+        if r != usize::MAX {
+            let p = body.positions[element];
+            positions[r] = [p.x, p.y, p.z];
+        }
+    }
+    let mut order = Vec::with_capacity(free);
+    let mut stamp = vec![0usize; free];
+    let mut counter = 0usize;
+    // Explicit stack of tasks: a set to split, or a separator to emit after its halves.
+    enum Task {
+        Split(Vec<usize>),
+        Emit(Vec<usize>),
+    }
+    let mut tasks = vec![Task::Split((0..free).collect())];
+    while let Some(task) = tasks.pop() {
+        let mut set = match task {
+            Task::Emit(separator) => {
+                order.extend(separator);
+                continue;
+            }
+            Task::Split(set) => set,
+        };
+        if set.len() <= LEAF {
+            order.extend(set);
+            continue;
+        }
+        let mut low = [f64::MAX; 3];
+        let mut high = [f64::MIN; 3];
+        for &e in &set {
+            for c in 0..3 {
+                low[c] = low[c].min(positions[e][c]);
+                high[c] = high[c].max(positions[e][c]);
+            }
+        }
+        let axis = (0..3)
+            .max_by(|&i, &j| (high[i] - low[i]).total_cmp(&(high[j] - low[j])))
+            .unwrap_or(0);
+        set.sort_by(|&i, &j| {
+            positions[i][axis]
+                .total_cmp(&positions[j][axis])
+                .then(i.cmp(&j))
+        });
+        let right = set.split_off(set.len() / 2);
+        counter += 1;
+        for &e in &right {
+            stamp[e] = counter;
+        }
+        let (separator, left): (Vec<usize>, Vec<usize>) = set
+            .into_iter()
+            .partition(|&e| neighbours[e].iter().any(|&n| stamp[n] == counter));
+        // Popped in reverse: left first, then right, then the separator.
+        tasks.push(Task::Emit(separator));
+        tasks.push(Task::Split(right));
+        tasks.push(Task::Split(left));
+    }
+    let d = DOFS_PER_ELEMENT;
+    let mut forward = Vec::with_capacity(d * free);
+    for &e in &order {
+        forward.extend(d * e..d * e + d);
+    }
+    let mut inverse = vec![0usize; d * free];
+    for (new, &old) in forward.iter().enumerate() {
+        inverse[old] = new;
+    }
+    (forward, inverse)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::{Beam, BeamMaterial};
+    use nalgebra::Vector3;
+
+    /// A clamped-at-one-end chain of 100 elements along z, bonded to neighbours.
+    fn chain() -> Body {
+        let n = 100;
+        Body {
+            positions: (0..n)
+                .map(|i| Vector3::new(0.0, 0.0, i as f64 * 1e-3))
+                .collect(),
+            radii: vec![0.5e-3; n],
+            masses: vec![1e-6; n],
+            inertias: vec![1e-13; n],
+            beams: (0..n - 1)
+                .map(|i| Beam {
+                    a: i as u32,
+                    b: i as u32 + 1,
+                    length: 1e-3,
+                    radius: 0.2e-3,
+                })
+                .collect(),
+            clamped: (0..n).map(|i| i == 0).collect(),
+            material: BeamMaterial {
+                young_modulus: 1e9,
+                poisson_ratio: 0.2,
+            },
+        }
+    }
+
+    #[test]
+    fn nested_dissection_orders_every_dof_exactly_once() {
+        let body = chain();
+        let free = body.len() - 1;
+        let reduced: Vec<usize> = (0..body.len()).map(|i| i.wrapping_sub(1)).collect();
+        let mut neighbours: Vec<Vec<usize>> = (0..free).map(|j| vec![j]).collect();
+        for j in 0..free - 1 {
+            neighbours[j].push(j + 1);
+            neighbours[j + 1].push(j);
+        }
+        let (forward, inverse) = nested_dissection(&body, &reduced, &neighbours);
+        let mut seen = forward.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..6 * free).collect::<Vec<_>>());
+        for (new, &old) in forward.iter().enumerate() {
+            assert_eq!(inverse[old], new);
+        }
+    }
+
+    #[test]
+    fn chain_end_deflects_as_a_cantilever_under_a_tip_force() {
+        let body = chain();
+        let solver = StaticSolver::new(&body).unwrap();
+        let mut forces = vec![0.0; body.dofs()];
+        let tip = body.len() - 1;
+        forces[6 * tip] = 1e-3; // transverse (x) force at the free end
+        let u = solver.solve(&forces).unwrap();
+        let length = tip as f64 * 1e-3;
+        let inertia = std::f64::consts::PI * 0.2e-3f64.powi(4) / 4.0;
+        let expected = 1e-3 * length.powi(3) / (3.0 * 1e9 * inertia);
+        assert!(
+            (u[6 * tip] / expected - 1.0).abs() < 1e-9,
+            "{} vs {expected}",
+            u[6 * tip]
+        );
+        assert!(
+            u[..6].iter().all(|&v| v == 0.0),
+            "clamped DOFs stay at zero"
+        );
+    }
+
+    #[test]
+    fn wrong_lengths_and_floating_elements_are_errors() {
+        let mut body = chain();
+        let solver = StaticSolver::new(&body).unwrap();
+        assert!(solver.solve(&[1.0; 7]).is_err());
+        assert!(solver.stiffness_times(&[0.0; 3]).is_err());
+        body.beams.remove(50);
+        assert!(matches!(StaticSolver::new(&body), Err(Error::Solver(_))));
+        body.masses.pop();
+        assert!(StaticSolver::new(&body).is_err());
     }
 }
