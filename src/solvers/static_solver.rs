@@ -464,8 +464,9 @@ mod tests {
         let length = tip as f64 * 1e-3;
         let inertia = std::f64::consts::PI * 0.2e-3f64.powi(4) / 4.0;
         let expected = 1e-3 * length.powi(3) / (3.0 * 1e9 * inertia);
+        // Condition number ~ (EA/L) / (3EI/L_tot^3) ~ 3e7, so rounding allows ~1e-8 here.
         assert!(
-            (u[6 * tip] / expected - 1.0).abs() < 1e-9,
+            (u[6 * tip] / expected - 1.0).abs() < 1e-7,
             "{} vs {expected}",
             u[6 * tip]
         );
