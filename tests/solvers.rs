@@ -326,6 +326,44 @@ fn explicit_run_is_bit_reproducible_and_starts_balanced_from_the_static_solution
     assert!(ExplicitSolver::new(&body, bad).is_err());
 }
 
+#[test]
+fn explicit_solver_with_a_given_fundamental_frequency_reaches_the_static_equilibrium() {
+    let body = fcc_block([3, 4, 3], 0.05, 9);
+    let forces = top_point_load(&body, 2, 0.5);
+    let u_static = StaticSolver::new(&body).unwrap().solve(&forces).unwrap();
+    // Rayleigh quotient of the static shape: ω² = uᵀKu / uᵀMu = uᵀf / uᵀMu.
+    let (mut work, mut modal_mass) = (0.0, 0.0);
+    for (i, (&u, &f)) in u_static.iter().zip(&forces).enumerate() {
+        let element = i / 6;
+        let m = if body.clamped[element] {
+            0.0
+        } else if i % 6 < 3 {
+            body.masses[element]
+        } else {
+            body.inertias[element]
+        };
+        work += u * f;
+        modal_mass += m * u * u;
+    }
+    let settings = ExplicitSettings {
+        fundamental_angular_frequency: Some((work / modal_mass).sqrt()),
+        ..ExplicitSettings::default()
+    };
+    let mut explicit = ExplicitSolver::new(&body, settings).unwrap();
+    let outcome = explicit.run(&mut ConstantLoad(forces), None).unwrap();
+    assert!(outcome.converged, "residual {}", outcome.residual);
+    let gap = outcome
+        .displacement
+        .iter()
+        .zip(&u_static)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(
+        gap < 0.01 * max_abs(&u_static),
+        "gap {gap} after {} steps",
+        outcome.steps
+    );
+}
+
 /// Throughput figure in release: `cargo test --release --test solvers -- --ignored --nocapture`.
 #[test]
 #[ignore]
