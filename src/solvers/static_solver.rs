@@ -377,14 +377,31 @@ fn nested_dissection(
                 .total_cmp(&positions[j][axis])
                 .then(i.cmp(&j))
         });
-        let right = set.split_off(set.len() / 2);
-        counter += 1;
+        let mut right = set.split_off(set.len() / 2);
+        let mut left = set;
+        // Separator: the boundary layer of whichever half has the smaller one.
+        counter += 2;
+        for &e in &left {
+            stamp[e] = counter - 1;
+        }
         for &e in &right {
             stamp[e] = counter;
         }
-        let (separator, left): (Vec<usize>, Vec<usize>) = set
-            .into_iter()
-            .partition(|&e| neighbours[e].iter().any(|&n| stamp[n] == counter));
+        let touches = |e: &usize, side: usize| neighbours[*e].iter().any(|&n| stamp[n] == side);
+        let left_boundary = left.iter().filter(|e| touches(e, counter)).count();
+        let right_boundary = right.iter().filter(|e| touches(e, counter - 1)).count();
+        let separator: Vec<usize>;
+        if left_boundary <= right_boundary {
+            let (s, rest): (Vec<usize>, Vec<usize>) =
+                left.into_iter().partition(|e| touches(e, counter));
+            separator = s;
+            left = rest;
+        } else {
+            let (s, rest): (Vec<usize>, Vec<usize>) =
+                right.into_iter().partition(|e| touches(e, counter - 1));
+            separator = s;
+            right = rest;
+        }
         // Popped in reverse: left first, then right, then the separator.
         tasks.push(Task::Emit(separator));
         tasks.push(Task::Split(right));
