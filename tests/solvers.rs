@@ -319,6 +319,7 @@ fn explicit_run_is_bit_reproducible_and_starts_balanced_from_the_static_solution
     assert!(explicit
         .run(&mut ConstantLoad(forces), Some(&[0.0; 5]))
         .is_err());
+    assert!(explicit.run(&mut ConstantLoad(vec![1.0; 7]), None).is_err());
     let bad = ExplicitSettings {
         time_step_fraction: 1.5,
         ..ExplicitSettings::default()

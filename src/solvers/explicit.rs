@@ -42,7 +42,12 @@ pub struct ConstantLoad(pub Vec<f64>);
 
 impl ExternalLoad for ConstantLoad {
     fn forces(&mut self, _displacement: &[f64], _velocity: &[f64], _dt: f64, out: &mut [f64]) {
-        out.copy_from_slice(&self.0);
+        // A vector of the wrong length yields NaN, which `run` reports as an error.
+        if self.0.len() == out.len() {
+            out.copy_from_slice(&self.0);
+        } else {
+            out.fill(f64::NAN);
+        }
     }
 }
 
