@@ -241,7 +241,8 @@ mod tests {
         assert!((seg.signed_distance(&Vector3::new(0.0, bottom + eps, 0.0)) - eps).abs() < 1e-12);
         assert!((seg.signed_distance(&Vector3::new(0.0, -5.1e-3 - eps, 0.0)) - eps).abs() < 1e-12);
         assert!((seg.signed_distance(&Vector3::new(1.12e-3 + eps, -1e-3, 0.0)) - eps).abs() < 1e-12);
-        assert!((seg.signed_distance(&Vector3::new(0.0, -1e-3, 0.0)) + 0.9e-3).abs() < 1e-12);
+        // Nearest face of (0, -1 mm, 0): a lateral face, 1.12 mm away.
+        assert!((seg.signed_distance(&Vector3::new(0.0, -1e-3, 0.0)) + 1.12e-3).abs() < 1e-12);
         let cyl = Cylinder::new(1.0, 2.0).expect("valid cylinder");
         assert!((cyl.signed_distance(&Vector3::new(0.0, 0.0, 0.0)) + 1.0).abs() < 1e-15);
         assert!((cyl.signed_distance(&Vector3::new(2.0, 0.0, 2.0)) - 2f64.sqrt()).abs() < 1e-15);

@@ -50,17 +50,21 @@ pub const JAMMING_OVERLAP: f64 = 0.005;
 pub const MAX_VOLUME_FRACTION: f64 = 0.64;
 
 /// Nominal packing fraction of the first relaxation.
-const START_FRACTION: f64 = 0.66;
+const START_FRACTION: f64 = 0.70;
 /// Relative tolerance on the jamming overlap.
 const OVERLAP_TOLERANCE: f64 = 0.15;
 /// Rms force below which a relaxation is converged [mean diameters, unit stiffness].
 const FORCE_TOLERANCE: f64 = 0.01 * JAMMING_OVERLAP;
+/// Rms force tolerance of the first quench, relative to [`FORCE_TOLERANCE`].
+const QUENCH_TOLERANCE_FACTOR: f64 = 10.0;
 /// FIRE steps per relaxation at most.
 const MAX_RELAX_STEPS: usize = 4000;
 /// Growth/relaxation cycles at most.
 const MAX_CYCLES: usize = 200;
 /// Growth step of s while the relaxed packing has no overlap.
 const FREE_GROWTH: f64 = 0.01;
+/// Largest relative change of s per cycle once the packing has overlaps.
+const MAX_STEP: f64 = 0.02;
 
 /// Grain size distribution: diameters uniform on [d_g - mu_g, d_g + mu_g] (Eq. 7).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -230,8 +234,12 @@ pub fn sinter(request: &SinteringRequest) -> Result<Packing> {
     let mut jammed = false;
     // Last relaxed (s, mean overlap) with overlaps, for a secant step on m(s).
     let mut previous: Option<(f64, f64)> = None;
+    let mut previous_overlap: Option<f64> = None;
     for _ in 0..MAX_CYCLES {
-        let relaxed = spheres.relax(scale, FORCE_TOLERANCE, MAX_RELAX_STEPS);
+        // Relaxations far from the target overlap only need to get near their minimum.
+        let distance = previous_overlap.map_or(f64::INFINITY, |m| (m / JAMMING_OVERLAP - 1.0).abs());
+        let tolerance = FORCE_TOLERANCE * (10.0 * distance).clamp(1.0, QUENCH_TOLERANCE_FACTOR);
+        let relaxed = spheres.relax(scale, tolerance, MAX_RELAX_STEPS);
         let m = relaxed.mean_overlap;
         if std::env::var_os("PACKING_TRACE").is_some() {
             eprintln!(
@@ -239,7 +247,8 @@ pub fn sinter(request: &SinteringRequest) -> Result<Packing> {
                 relaxed.steps, relaxed.converged, relaxed.contacts, spheres.rebuilds
             );
         }
-        if relaxed.converged && (m - JAMMING_OVERLAP).abs() <= OVERLAP_TOLERANCE * JAMMING_OVERLAP {
+        previous_overlap = Some(m);
+        if tolerance <= FORCE_TOLERANCE && relaxed.converged && (m - JAMMING_OVERLAP).abs() <= OVERLAP_TOLERANCE * JAMMING_OVERLAP {
             jammed = true;
             break;
         }
@@ -253,7 +262,7 @@ pub fn sinter(request: &SinteringRequest) -> Result<Packing> {
         let step = if relaxed.contacts == 0 {
             FREE_GROWTH
         } else {
-            ((JAMMING_OVERLAP - m) / slope / scale).clamp(-FREE_GROWTH, FREE_GROWTH)
+            ((JAMMING_OVERLAP - m) / slope / scale).clamp(-MAX_STEP, MAX_STEP)
         };
         if m > 0.0 {
             previous = Some((scale, m));

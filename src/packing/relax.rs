@@ -37,6 +37,10 @@ pub(super) struct SoftSpheres {
     pub base_radius: Vec<f64>,
     pub box_len: [f64; 3],
     max_base_radius: f64,
+    /// Verlet list in compressed rows: partners j > i of i are
+    /// `partners[partner_start[i]..partner_start[i + 1]]`.
+    partner_start: Vec<u32>,
+    partners: Vec<u32>,
     pairs: Vec<[u32; 2]>,
     pos_at_build: Vec<[f64; 3]>,
     scale_at_build: f64,
@@ -83,6 +87,8 @@ impl SoftSpheres {
             base_radius,
             box_len,
             max_base_radius,
+            partner_start: Vec::new(),
+            partners: Vec::new(),
             pairs: Vec::new(),
             scale_at_build: 0.0,
             list_valid: false,
@@ -161,11 +167,11 @@ impl SoftSpheres {
                         let z = (cz as isize + oz).rem_euclid(nc[2] as isize) as usize;
                         let cell = (x * nc[1] + y) * nc[2] + z;
                         let (a, b) = (self.cell_start[cell] as usize, self.cell_start[cell + 1] as usize);
-                        for &j in &self.cell_items[a..b] {
+                        // Items of a cell are in increasing index order (stable sort).
+                        let items = &self.cell_items[a..b];
+                        let first = items.partition_point(|&j| j as usize <= i);
+                        for &j in &items[first..] {
                             let j = j as usize;
-                            if j <= i {
-                                continue;
-                            }
                             let pj = self.pos[j];
                             let d: [f64; 3] =
                                 std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
@@ -195,6 +201,17 @@ impl SoftSpheres {
         }
         let mut pairs = std::mem::take(&mut self.pairs);
         self.collect_pairs(scale, 1.0, SKIN, &mut pairs);
+        // Pairs come out grouped by i in increasing order: compress them into rows.
+        self.partner_start.clear();
+        self.partner_start.resize(self.pos.len() + 1, 0);
+        self.partners.clear();
+        for &[i, j] in &pairs {
+            self.partner_start[i as usize + 1] += 1;
+            self.partners.push(j);
+        }
+        for i in 0..self.pos.len() {
+            self.partner_start[i + 1] += self.partner_start[i];
+        }
         self.pairs = pairs;
         self.pos_at_build.copy_from_slice(&self.pos);
         self.scale_at_build = scale;
@@ -209,24 +226,35 @@ impl SoftSpheres {
         }
         let mut sum_rel = 0.0;
         let mut contacts = 0;
-        for &[i, j] in &self.pairs {
-            let (i, j) = (i as usize, j as usize);
-            let (pi, pj) = (self.pos[i], self.pos[j]);
-            let d: [f64; 3] = std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
-            let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            let sum = scale * (self.base_radius[i] + self.base_radius[j]);
-            if r2 >= sum * sum || r2 == 0.0 {
-                continue;
+        for i in 0..self.pos.len() {
+            let pi = self.pos[i];
+            let ri = scale * self.base_radius[i];
+            // The force on i is summed in registers: no store-load chain through memory.
+            let mut fi = [0.0; 3];
+            let (a, b) = (self.partner_start[i] as usize, self.partner_start[i + 1] as usize);
+            for &j in &self.partners[a..b] {
+                let j = j as usize;
+                let pj = self.pos[j];
+                let d: [f64; 3] =
+                    std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
+                let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                let sum = ri + scale * self.base_radius[j];
+                if r2 >= sum * sum || r2 == 0.0 {
+                    continue;
+                }
+                let r = r2.sqrt();
+                let overlap = sum - r;
+                sum_rel += overlap / sum;
+                contacts += 1;
+                let k = overlap / r;
+                for c in 0..3 {
+                    let f = k * d[c];
+                    fi[c] -= f;
+                    self.force[j][c] += f;
+                }
             }
-            let r = r2.sqrt();
-            let overlap = sum - r;
-            sum_rel += overlap / sum;
-            contacts += 1;
-            let k = overlap / r;
-            for a in 0..3 {
-                let f = k * d[a];
-                self.force[i][a] -= f;
-                self.force[j][a] += f;
+            for c in 0..3 {
+                self.force[i][c] += fi[c];
             }
         }
         (sum_rel, contacts)
