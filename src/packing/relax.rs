@@ -7,7 +7,7 @@ const SKIN: f64 = 0.3;
 
 /// FIRE parameters (Bitzek et al. 2006, the usual values).
 const DT_START: f64 = 0.1;
-const DT_MAX: f64 = 0.4;
+const DT_MAX: f64 = 0.6;
 const N_MIN: u32 = 5;
 const F_INC: f64 = 1.1;
 const F_DEC: f64 = 0.5;
@@ -37,7 +37,7 @@ pub(super) struct SoftSpheres {
     pub base_radius: Vec<f64>,
     pub box_len: [f64; 3],
     max_base_radius: f64,
-    /// Verlet list in compressed rows: partners j > i of i are
+    /// Verlet list in compressed rows (each unordered pair once): partners of i are
     /// `partners[partner_start[i]..partner_start[i + 1]]`.
     partner_start: Vec<u32>,
     partners: Vec<u32>,
@@ -105,8 +105,9 @@ impl SoftSpheres {
         [wrap(p[0], self.box_len[0]), wrap(p[1], self.box_len[1]), wrap(p[2], self.box_len[2])]
     }
 
-    /// Fills `out` with the pairs whose min-image centre distance is below
-    /// `factor * s (b_i + b_j) + extra`, using a cell grid (cells at least that large).
+    /// Fills `out` with the pairs (each once, grouped by first index in increasing order) whose
+    /// min-image centre distance is below `factor * s (b_i + b_j) + extra`, using a cell grid
+    /// (cells at least that large).
     pub fn collect_pairs(&mut self, scale: f64, factor: f64, extra: f64, out: &mut Vec<[u32; 2]>) {
         out.clear();
         let n = self.pos.len();
@@ -152,38 +153,56 @@ impl SoftSpheres {
                 _ => &[-1, 0, 1],
             }
         };
+        // With at least 3 cells per axis, each unordered pair is met once by visiting the home
+        // cell (j > i) and the 13 "forward" neighbour cells; otherwise every distinct
+        // neighbour cell is visited and j > i selects the pair once.
+        let half_shell = nc.iter().all(|&m| m >= 3);
+        let mut row: Vec<u32> = Vec::new();
+        let mut cells = [(0usize, false); 27];
         for i in 0..n {
             let c = self.cell_of[i] as usize;
             let cz = c % nc[2];
             let cy = (c / nc[2]) % nc[1];
             let cx = c / (nc[1] * nc[2]);
-            let pi = self.pos[i];
-            let ri = self.base_radius[i];
+            let mut n_cells_around = 0;
+            let mut candidates = 0;
             for &ox in offsets(nc[0]) {
                 let x = (cx as isize + ox).rem_euclid(nc[0] as isize) as usize;
                 for &oy in offsets(nc[1]) {
                     let y = (cy as isize + oy).rem_euclid(nc[1] as isize) as usize;
                     for &oz in offsets(nc[2]) {
+                        let forward = (ox, oy, oz) > (0, 0, 0);
+                        if half_shell && (ox, oy, oz) < (0, 0, 0) {
+                            continue;
+                        }
                         let z = (cz as isize + oz).rem_euclid(nc[2] as isize) as usize;
                         let cell = (x * nc[1] + y) * nc[2] + z;
-                        let (a, b) = (self.cell_start[cell] as usize, self.cell_start[cell + 1] as usize);
-                        // Items of a cell are in increasing index order (stable sort).
-                        let items = &self.cell_items[a..b];
-                        let first = items.partition_point(|&j| j as usize <= i);
-                        for &j in &items[first..] {
-                            let j = j as usize;
-                            let pj = self.pos[j];
-                            let d: [f64; 3] =
-                                std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
-                            let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                            let reach = factor * scale * (ri + self.base_radius[j]) + extra;
-                            if r2 < reach * reach {
-                                out.push([i as u32, j as u32]);
-                            }
-                        }
+                        // Pairs in this cell need j > i unless it is a forward half-shell cell.
+                        cells[n_cells_around] = (cell, !(half_shell && forward));
+                        n_cells_around += 1;
+                        candidates += (self.cell_start[cell + 1] - self.cell_start[cell]) as usize;
                     }
                 }
             }
+            row.clear();
+            row.resize(candidates, 0);
+            let mut len = 0;
+            let pi = self.pos[i];
+            let ri = self.base_radius[i];
+            for &(cell, need_greater) in &cells[..n_cells_around] {
+                let (a, b) = (self.cell_start[cell] as usize, self.cell_start[cell + 1] as usize);
+                for &j in &self.cell_items[a..b] {
+                    let pj = self.pos[j as usize];
+                    let d: [f64; 3] =
+                        std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
+                    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    let reach = factor * scale * (ri + self.base_radius[j as usize]) + extra;
+                    // Branch-free append: write always, keep if within reach.
+                    row[len] = j;
+                    len += usize::from(r2 < reach * reach && (!need_greater || j as usize > i));
+                }
+            }
+            out.extend(row[..len].iter().map(|&j| [i as u32, j]));
         }
     }
 
@@ -239,13 +258,12 @@ impl SoftSpheres {
                     std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
                 let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                 let sum = ri + scale * self.base_radius[j];
-                if r2 >= sum * sum || r2 == 0.0 {
-                    continue;
-                }
-                let r = r2.sqrt();
-                let overlap = sum - r;
+                // Branch-free: about half the listed pairs touch, at random, so a branch on
+                // contact would be mispredicted half the time; non-touching pairs add zeros.
+                let r = r2.sqrt().max(1e-12);
+                let overlap = (sum - r).max(0.0);
                 sum_rel += overlap / sum;
-                contacts += 1;
+                contacts += usize::from(overlap > 0.0);
                 let k = overlap / r;
                 for c in 0..3 {
                     let f = k * d[c];
