@@ -1,0 +1,632 @@
+//! The C ABI: every FMI 2.0 common and Co-Simulation function, and nothing else.
+//!
+//! Each entry checks its pointers, checks the phase mask of the instance, and runs inside
+//! `catch_unwind`, so that no panic crosses the boundary (a panic puts the instance into the
+//! Error phase and is reported as fmi2Error).
+
+#![allow(non_camel_case_types, non_snake_case, clippy::missing_safety_doc)]
+
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use model_description::Value;
+
+use crate::instance::{category, mask, status, Host, Instance, Logger, Phase, INSTANCE_TAG};
+use crate::state::{Snapshot, SnapshotData, SNAPSHOT_TAG};
+use crate::uri::resource_directory;
+
+/// fmi2Component.
+pub type fmi2Component = *mut c_void;
+/// fmi2ComponentEnvironment.
+pub type fmi2ComponentEnvironment = *mut c_void;
+/// fmi2FMUstate.
+pub type fmi2FMUstate = *mut c_void;
+/// fmi2ValueReference.
+pub type fmi2ValueReference = c_uint;
+/// fmi2Real.
+pub type fmi2Real = f64;
+/// fmi2Integer.
+pub type fmi2Integer = c_int;
+/// fmi2Boolean.
+pub type fmi2Boolean = c_int;
+/// fmi2String.
+pub type fmi2String = *const c_char;
+/// fmi2Byte.
+pub type fmi2Byte = c_char;
+/// fmi2Status.
+pub type fmi2Status = c_int;
+/// fmi2Type.
+pub type fmi2Type = c_int;
+/// fmi2StatusKind.
+pub type fmi2StatusKind = c_int;
+
+const FMI2_CO_SIMULATION: fmi2Type = 1;
+const FMI2_DO_STEP_STATUS: fmi2StatusKind = 0;
+const FMI2_PENDING_STATUS: fmi2StatusKind = 1;
+const FMI2_LAST_SUCCESSFUL_TIME: fmi2StatusKind = 2;
+const FMI2_TERMINATED: fmi2StatusKind = 3;
+
+/// fmi2CallbackFunctions.
+#[repr(C)]
+pub struct fmi2CallbackFunctions {
+    /// logger.
+    pub logger: Option<Logger>,
+    /// allocateMemory (unused: canNotUseMemoryManagementFunctions).
+    pub allocateMemory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    /// freeMemory (unused).
+    pub freeMemory: Option<unsafe extern "C" fn(*mut c_void)>,
+    /// stepFinished (unused: no asynchronous steps).
+    pub stepFinished: Option<unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2Status)>,
+    /// componentEnvironment.
+    pub componentEnvironment: fmi2ComponentEnvironment,
+}
+
+/// The live instance behind `c`, if `c` is one.
+///
+/// SAFETY: `c` is NULL or a pointer returned by fmi2Instantiate and not yet freed (FMI rule).
+unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
+    let p = c as *mut Instance;
+    if p.is_null() {
+        return None;
+    }
+    let i = unsafe { &mut *p };
+    (i.tag == INSTANCE_TAG).then_some(i)
+}
+
+/// Runs `body` on the instance after the pointer and phase checks, catching panics.
+fn guarded(c: fmi2Component, function: &str, phases: u32, body: impl FnOnce(&mut Instance) -> fmi2Status) -> fmi2Status {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: see `instance`.
+        let Some(i) = (unsafe { instance(c) }) else { return status::ERROR };
+        if !i.allowed(function, phases) {
+            return status::ERROR;
+        }
+        body(i)
+    }));
+    result.unwrap_or_else(|panic| {
+        let what = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown".into());
+        // SAFETY: see `instance`; the borrow of the panicked closure has ended.
+        if let Some(i) = unsafe { instance(c) } {
+            i.phase = Phase::Error;
+            i.fail(&format!("{function}: internal error (panic: {what}); the instance is now in the Error phase"));
+        }
+        status::ERROR
+    })
+}
+
+/// The `n` elements at `p` (an empty slice for n = 0); None for NULL with n > 0.
+///
+/// SAFETY: `p` points to `n` valid elements (FMI rule) or is NULL.
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        Some(unsafe { std::slice::from_raw_parts(p, n) })
+    }
+}
+
+/// SAFETY: as `slice`, writable.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+    }
+}
+
+/// The string at `p` (lossy UTF-8), None for NULL.
+///
+/// SAFETY: `p` is NULL or a NUL-terminated string (FMI rule).
+unsafe fn string(p: *const c_char) -> Option<String> {
+    (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    loggingOn: fmi2Boolean,
+    nCategories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    guarded(c, "fmi2SetDebugLogging", mask::ANY, |i| {
+        let Some(list) = (unsafe { slice(categories, nCategories) }) else {
+            return i.fail("fmi2SetDebugLogging: categories is NULL with nCategories > 0");
+        };
+        let mut names = Vec::with_capacity(list.len());
+        for &p in list {
+            match unsafe { string(p) } {
+                Some(s) => names.push(s),
+                None => return i.fail("fmi2SetDebugLogging: a category name is NULL"),
+            }
+        }
+        i.set_debug_logging(loggingOn != 0, &names)
+    })
+}
+
+/// Logs through the host before an instance exists.
+fn log_without_instance(host: &Host, name: &str, message: &str) {
+    let name = CString::new(name.replace('\0', " ")).unwrap_or_default();
+    host.log(&name, status::ERROR, category::ERROR, message);
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instanceName: fmi2String,
+    fmuType: fmi2Type,
+    fmuGUID: fmi2String,
+    fmuResourceLocation: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    loggingOn: fmi2Boolean,
+) -> fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: non-NULL, points to the host's callback struct; copied here.
+        let f = unsafe { &*functions };
+        let host = Host { logger: f.logger, environment: f.componentEnvironment };
+        let name = unsafe { string(instanceName) }.unwrap_or_default();
+        if name.is_empty() {
+            log_without_instance(&host, "", "fmi2Instantiate: instanceName is NULL or empty (allowed: a non-empty string)");
+            return std::ptr::null_mut();
+        }
+        if fmuType != FMI2_CO_SIMULATION {
+            log_without_instance(&host, &name, &format!(
+                "fmi2Instantiate: fmuType = {fmuType} (allowed: {FMI2_CO_SIMULATION}, fmi2CoSimulation; this FMU has no Model Exchange interface)"
+            ));
+            return std::ptr::null_mut();
+        }
+        let expected = match model_description::guid() {
+            Ok(g) => g,
+            Err(e) => {
+                log_without_instance(&host, &name, &format!("fmi2Instantiate: cannot derive the GUID: {e}"));
+                return std::ptr::null_mut();
+            }
+        };
+        let given = unsafe { string(fmuGUID) };
+        if given.as_deref() != Some(expected.as_str()) {
+            log_without_instance(&host, &name, &format!(
+                "fmi2Instantiate: fmuGUID = {:?} does not match the GUID of this binary (allowed: {expected})",
+                given.unwrap_or_else(|| "NULL".into())
+            ));
+            return std::ptr::null_mut();
+        }
+        let resources = match unsafe { string(fmuResourceLocation) } {
+            None => None,
+            Some(s) if s.is_empty() => None,
+            Some(uri) => match resource_directory(&uri) {
+                Ok(dir) => Some(dir),
+                Err(e) => {
+                    log_without_instance(&host, &name, &format!("fmi2Instantiate: {e}"));
+                    return std::ptr::null_mut();
+                }
+            },
+        };
+        let Ok(cname) = CString::new(name.clone()) else {
+            // `string` stops at the first NUL, so `name` has none.
+            return std::ptr::null_mut();
+        };
+        let instance = Instance::new(cname, host, loggingOn != 0, resources, expected);
+        if instance.resources.is_none() {
+            instance.report(status::WARNING, "fmi2Instantiate: no fmuResourceLocation given: the model has no resources");
+        }
+        instance.log(status::OK, category::EVENTS, &format!("instantiated {name}"));
+        Box::into_raw(Box::new(instance)) as fmi2Component
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: see `instance`.
+        if let Some(i) = unsafe { instance(c) } {
+            i.log(status::OK, category::EVENTS, "freed");
+            i.tag = 0;
+            // SAFETY: created by Box::into_raw in fmi2Instantiate, freed once (tag cleared).
+            drop(unsafe { Box::from_raw(c as *mut Instance) });
+        }
+    }));
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    _toleranceDefined: fmi2Boolean,
+    _tolerance: fmi2Real,
+    startTime: fmi2Real,
+    _stopTimeDefined: fmi2Boolean,
+    _stopTime: fmi2Real,
+) -> fmi2Status {
+    guarded(c, "fmi2SetupExperiment", mask::INSTANTIATED, |i| i.setup_experiment(startTime))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    guarded(c, "fmi2EnterInitializationMode", mask::INSTANTIATED, |i| i.enter_initialization_mode())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    guarded(c, "fmi2ExitInitializationMode", mask::INIT, |i| i.exit_initialization_mode())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    guarded(c, "fmi2Terminate", mask::STEP_COMPLETE, |i| i.terminate())
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    guarded(c, "fmi2Reset", mask::ANY, |i| i.reset())
+}
+
+macro_rules! getter {
+    ($name:ident, $ty:ty, $wanted:literal, $convert:expr) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut $ty,
+        ) -> fmi2Status {
+            guarded(c, stringify!($name), mask::GET, |i| {
+                let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) }) else {
+                    return i.fail(concat!(stringify!($name), ": vr or value is NULL with nvr > 0"));
+                };
+                let mut values = Vec::with_capacity(nvr);
+                let s = i.get_values(stringify!($name), $wanted, vrs, |_, v| values.push(v));
+                let convert: fn(&mut Instance, Value) -> $ty = $convert;
+                for (slot, v) in out.iter_mut().zip(values) {
+                    *slot = convert(i, v);
+                }
+                s
+            })
+        }
+    };
+}
+
+getter!(fmi2GetReal, fmi2Real, "Real", |_, v| match v {
+    Value::Real(x) => x,
+    _ => f64::NAN,
+});
+getter!(fmi2GetInteger, fmi2Integer, "Integer", |_, v| match v {
+    Value::Integer(x) => x,
+    _ => 0,
+});
+getter!(fmi2GetBoolean, fmi2Boolean, "Boolean", |_, v| match v {
+    Value::Boolean(b) => c_int::from(b),
+    _ => 0,
+});
+getter!(fmi2GetString, fmi2String, "String", |i, v| match v {
+    Value::String(s) => i.keep_string(s),
+    _ => std::ptr::null(),
+});
+
+macro_rules! setter {
+    ($name:ident, $ty:ty, $convert:expr) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *const $ty,
+        ) -> fmi2Status {
+            guarded(c, stringify!($name), mask::SET, |i| {
+                let (Some(vrs), Some(values)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) else {
+                    return i.fail(concat!(stringify!($name), ": vr or value is NULL with nvr > 0"));
+                };
+                let convert: fn(&$ty) -> Option<Value> = $convert;
+                let mut pairs = Vec::with_capacity(nvr);
+                for (&r, v) in vrs.iter().zip(values) {
+                    match convert(v) {
+                        Some(v) => pairs.push((r, v)),
+                        None => return i.fail(concat!(stringify!($name), ": a value is NULL")),
+                    }
+                }
+                i.set_values(stringify!($name), pairs)
+            })
+        }
+    };
+}
+
+setter!(fmi2SetReal, fmi2Real, |x| Some(Value::Real(*x)));
+setter!(fmi2SetInteger, fmi2Integer, |x| Some(Value::Integer(*x)));
+setter!(fmi2SetBoolean, fmi2Boolean, |x| Some(Value::Boolean(*x != 0)));
+// SAFETY (in the closure): each value is NULL or a NUL-terminated string (FMI rule).
+setter!(fmi2SetString, fmi2String, |p| unsafe { string(*p) }.map(Value::String));
+
+/// The live snapshot behind `s`, if it is one.
+///
+/// SAFETY: `s` is NULL or a state returned by this FMU and not yet freed (FMI rule).
+unsafe fn snapshot<'a>(s: fmi2FMUstate) -> Option<&'a mut Snapshot> {
+    let p = s as *mut Snapshot;
+    if p.is_null() {
+        return None;
+    }
+    let snap = unsafe { &mut *p };
+    (snap.tag == SNAPSHOT_TAG).then_some(snap)
+}
+
+/// Stores `new` at `*state`, reusing the allocation a non-NULL `*state` points to.
+///
+/// SAFETY: `state` is a valid pointer; `*state` is NULL or a live snapshot of this FMU.
+unsafe fn store(state: *mut fmi2FMUstate, new: Snapshot) -> bool {
+    let current = unsafe { *state };
+    if current.is_null() {
+        unsafe { *state = Box::into_raw(Box::new(new)) as fmi2FMUstate };
+        return true;
+    }
+    match unsafe { snapshot(current) } {
+        Some(old) => {
+            *old = new;
+            true
+        }
+        None => false,
+    }
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+    guarded(c, "fmi2GetFMUstate", mask::ANY, |i| {
+        if FMUstate.is_null() {
+            return i.fail("fmi2GetFMUstate: FMUstate is NULL");
+        }
+        if unsafe { store(FMUstate, i.snapshot()) } {
+            status::OK
+        } else {
+            i.fail("fmi2GetFMUstate: *FMUstate is neither NULL nor a state of this FMU")
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
+    guarded(c, "fmi2SetFMUstate", mask::ANY, |i| match unsafe { snapshot(FMUstate) } {
+        Some(s) => {
+            if s.data.guid != i.guid() {
+                return i.fail(&format!("fmi2SetFMUstate: the state belongs to an FMU with guid {}", s.data.guid));
+            }
+            i.restore(s);
+            status::OK
+        }
+        None => i.fail("fmi2SetFMUstate: FMUstate is NULL or not a state of this FMU"),
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+    guarded(c, "fmi2FreeFMUstate", mask::ANY, |i| {
+        if FMUstate.is_null() {
+            return i.fail("fmi2FreeFMUstate: FMUstate is NULL");
+        }
+        let p = unsafe { *FMUstate };
+        if p.is_null() {
+            return status::OK;
+        }
+        match unsafe { snapshot(p) } {
+            Some(s) => {
+                s.tag = 0;
+                // SAFETY: created by Box::into_raw in `store`; the tag is cleared first, so a
+                // second free of the same pointer is refused above.
+                drop(unsafe { Box::from_raw(p as *mut Snapshot) });
+                unsafe { *FMUstate = std::ptr::null_mut() };
+                status::OK
+            }
+            None => i.fail("fmi2FreeFMUstate: *FMUstate is not a state of this FMU"),
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+    guarded(c, "fmi2SerializedFMUstateSize", mask::ANY, |i| {
+        let Some(s) = (unsafe { snapshot(FMUstate) }) else {
+            return i.fail("fmi2SerializedFMUstateSize: FMUstate is NULL or not a state of this FMU");
+        };
+        if size.is_null() {
+            return i.fail("fmi2SerializedFMUstateSize: size is NULL");
+        }
+        match s.data.serialize() {
+            Ok(bytes) => {
+                unsafe { *size = bytes.len() };
+                status::OK
+            }
+            Err(e) => i.fail(&format!("fmi2SerializedFMUstateSize: {e}")),
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    guarded(c, "fmi2SerializeFMUstate", mask::ANY, |i| {
+        let Some(s) = (unsafe { snapshot(FMUstate) }) else {
+            return i.fail("fmi2SerializeFMUstate: FMUstate is NULL or not a state of this FMU");
+        };
+        let bytes = match s.data.serialize() {
+            Ok(b) => b,
+            Err(e) => return i.fail(&format!("fmi2SerializeFMUstate: {e}")),
+        };
+        if size < bytes.len() || serializedState.is_null() {
+            return i.fail(&format!(
+                "fmi2SerializeFMUstate: size = {size} (allowed: >= {}, from fmi2SerializedFMUstateSize, with a non-NULL buffer)",
+                bytes.len()
+            ));
+        }
+        // SAFETY: the host provides `size` >= bytes.len() writable bytes.
+        unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), serializedState as *mut u8, bytes.len()) };
+        status::OK
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
+    guarded(c, "fmi2DeSerializeFMUstate", mask::ANY, |i| {
+        let Some(bytes) = (unsafe { slice(serializedState as *const u8, size) }) else {
+            return i.fail("fmi2DeSerializeFMUstate: serializedState is NULL");
+        };
+        if FMUstate.is_null() {
+            return i.fail("fmi2DeSerializeFMUstate: FMUstate is NULL");
+        }
+        match SnapshotData::deserialize(bytes, i.guid()) {
+            Ok(data) => {
+                let snap = Snapshot { tag: SNAPSHOT_TAG, data, model: None };
+                if unsafe { store(FMUstate, snap) } {
+                    status::OK
+                } else {
+                    i.fail("fmi2DeSerializeFMUstate: *FMUstate is neither NULL nor a state of this FMU")
+                }
+            }
+            Err(e) => i.fail(&format!("fmi2DeSerializeFMUstate: {e}")),
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    _vUnknown_ref: *const fmi2ValueReference,
+    _nUnknown: usize,
+    _vKnown_ref: *const fmi2ValueReference,
+    _nKnown: usize,
+    _dvKnown: *const fmi2Real,
+    _dvUnknown: *mut fmi2Real,
+) -> fmi2Status {
+    guarded(c, "fmi2GetDirectionalDerivative", mask::GET, |i| {
+        i.fail("fmi2GetDirectionalDerivative is not provided (providesDirectionalDerivative = false)")
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
+    guarded(c, "fmi2SetRealInputDerivatives", mask::SET, |i| {
+        i.fail("fmi2SetRealInputDerivatives is not supported (canInterpolateInputs = false)")
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
+    guarded(c, "fmi2GetRealOutputDerivatives", mask::GET, |i| {
+        i.fail("fmi2GetRealOutputDerivatives is not supported (maxOutputDerivativeOrder = 0)")
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    currentCommunicationPoint: fmi2Real,
+    communicationStepSize: fmi2Real,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+) -> fmi2Status {
+    guarded(c, "fmi2DoStep", mask::STEP_COMPLETE, |i| i.do_step(currentCommunicationPoint, communicationStepSize))
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    // Steps never run asynchronously, so there is never a step to cancel.
+    guarded(c, "fmi2CancelStep", mask::NEVER, |_| status::ERROR)
+}
+
+const STATUS_PHASES: u32 = mask::STEP_COMPLETE | mask::TERMINATED | mask::ERROR;
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+    guarded(c, "fmi2GetStatus", STATUS_PHASES, |i| {
+        if value.is_null() {
+            return i.fail("fmi2GetStatus: value is NULL");
+        }
+        match s {
+            FMI2_DO_STEP_STATUS | FMI2_PENDING_STATUS => i.report(
+                status::DISCARD,
+                "fmi2GetStatus: no asynchronous step exists (fmi2DoStep never returns fmi2Pending)",
+            ),
+            _ => i.fail(&format!("fmi2GetStatus: status kind {s} has no fmi2Status value (allowed: fmi2DoStepStatus, fmi2PendingStatus)")),
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+    guarded(c, "fmi2GetRealStatus", STATUS_PHASES, |i| {
+        if value.is_null() {
+            return i.fail("fmi2GetRealStatus: value is NULL");
+        }
+        if s == FMI2_LAST_SUCCESSFUL_TIME {
+            unsafe { *value = i.time() };
+            status::OK
+        } else {
+            i.fail(&format!("fmi2GetRealStatus: status kind {s} has no Real value (allowed: fmi2LastSuccessfulTime)"))
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKind, _value: *mut fmi2Integer) -> fmi2Status {
+    guarded(c, "fmi2GetIntegerStatus", STATUS_PHASES, |i| {
+        i.report(status::DISCARD, &format!("fmi2GetIntegerStatus: status kind {s} has no Integer value in FMI 2.0"))
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+    guarded(c, "fmi2GetBooleanStatus", STATUS_PHASES, |i| {
+        if value.is_null() {
+            return i.fail("fmi2GetBooleanStatus: value is NULL");
+        }
+        if s == FMI2_TERMINATED {
+            // The FMU never asks the master to end the simulation.
+            unsafe { *value = 0 };
+            status::OK
+        } else {
+            i.report(status::DISCARD, &format!("fmi2GetBooleanStatus: status kind {s} has no Boolean value (allowed: fmi2Terminated)"))
+        }
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, _value: *mut fmi2String) -> fmi2Status {
+    guarded(c, "fmi2GetStringStatus", STATUS_PHASES, |i| {
+        i.report(status::DISCARD, &format!("fmi2GetStringStatus: status kind {s}: no asynchronous step exists"))
+    })
+}

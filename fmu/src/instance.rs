@@ -1,0 +1,555 @@
+//! One FMU instance: the FMI 2.0 Co-Simulation state machine, logging through the host's
+//! callback, variable access through the variable table, and the calls into the library.
+//!
+//! Like the Reference FMUs, every FMI function declares the phases it may be called in (a bit
+//! mask); a call in another phase gets fmi2Error and a message and changes nothing.
+//!
+//! Where this differs from the letter of FMI 2.0: an fmi2Error caused by a bad value (a set
+//! outside the declared range, a step whose loads the model refuses, a failed
+//! initialisation) leaves the instance in its phase with its previous state, so the importer
+//! may correct the value and go on; the standard allows an importer to stop there.
+
+use std::ffi::{c_char, c_int, c_void, CString};
+use std::path::PathBuf;
+
+use grinding_contact::model::{ContactModel, ContactOutputs};
+use grinding_contact::parameters::{Loads, ModelParameters};
+use model_description::{Access, Causality, Value, VarType, Variable, LOG_CATEGORIES};
+use serde::{Deserialize, Serialize};
+
+use crate::state::{Snapshot, SnapshotData, SNAPSHOT_TAG};
+
+/// fmi2Status values.
+pub mod status {
+    /// All well.
+    pub const OK: i32 = 0;
+    /// Done, with a warning.
+    pub const WARNING: i32 = 1;
+    /// Not done, the instance may go on.
+    pub const DISCARD: i32 = 2;
+    /// Error.
+    pub const ERROR: i32 = 3;
+    /// Fatal error.
+    pub const FATAL: i32 = 4;
+}
+
+/// The host's logger (C-variadic; called with the message as the only format string).
+pub type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+
+/// The FMI phases of a Co-Simulation instance (FMI 2.0, Fig. 9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Phase {
+    /// After fmi2Instantiate.
+    Instantiated,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+    InitializationMode,
+    /// Ready for fmi2DoStep.
+    StepComplete,
+    /// After fmi2Terminate.
+    Terminated,
+    /// After a panic or an inconsistency: only Get, state restore, Reset and Free remain.
+    Error,
+}
+
+/// Bits of the phase masks.
+pub mod mask {
+    /// fmi2Instantiated.
+    pub const INSTANTIATED: u32 = 1 << 0;
+    /// Initialization mode.
+    pub const INIT: u32 = 1 << 1;
+    /// Step complete.
+    pub const STEP_COMPLETE: u32 = 1 << 2;
+    /// Terminated.
+    pub const TERMINATED: u32 = 1 << 3;
+    /// Error.
+    pub const ERROR: u32 = 1 << 4;
+    /// Every phase of a live instance.
+    pub const ANY: u32 = INSTANTIATED | INIT | STEP_COMPLETE | TERMINATED | ERROR;
+    /// Phases in which variables can be read.
+    pub const GET: u32 = INIT | STEP_COMPLETE | TERMINATED | ERROR;
+    /// Phases in which variables can be set (each variable restricts further).
+    pub const SET: u32 = INSTANTIATED | INIT | STEP_COMPLETE;
+    /// A phase that never occurs (fmi2CancelStep needs a step in progress).
+    pub const NEVER: u32 = 0;
+}
+
+impl Phase {
+    /// The mask bit of the phase.
+    pub fn bit(self) -> u32 {
+        match self {
+            Phase::Instantiated => mask::INSTANTIATED,
+            Phase::InitializationMode => mask::INIT,
+            Phase::StepComplete => mask::STEP_COMPLETE,
+            Phase::Terminated => mask::TERMINATED,
+            Phase::Error => mask::ERROR,
+        }
+    }
+}
+
+/// Tag of a live instance allocation (guards against foreign pointers).
+pub const INSTANCE_TAG: u64 = 0x4743_494e_5354_414e;
+
+/// Index of each log category in [`LOG_CATEGORIES`].
+pub mod category {
+    /// logEvents.
+    pub const EVENTS: usize = 0;
+    /// logSolver.
+    pub const SOLVER: usize = 1;
+    /// logStatusWarning.
+    pub const WARNING: usize = 2;
+    /// logStatusDiscard.
+    pub const DISCARD: usize = 3;
+    /// logStatusError.
+    pub const ERROR: usize = 4;
+    /// logStatusFatal.
+    pub const FATAL: usize = 5;
+    /// logAll (switches all the others).
+    pub const ALL: usize = 6;
+}
+
+/// The host's callbacks, copied at instantiation.
+#[derive(Clone, Copy)]
+pub struct Host {
+    /// Logger, if any.
+    pub logger: Option<Logger>,
+    /// componentEnvironment.
+    pub environment: *mut c_void,
+}
+
+impl Host {
+    /// Logs `message` (escaped for the printf-style logger: `%` -> `%%`; `#` -> `##`, since
+    /// FMI reads `#r12#` as a variable reference).
+    pub fn log(&self, instance_name: &CString, status: i32, category: usize, message: &str) {
+        let Some(logger) = self.logger else { return };
+        let escaped = message.replace('%', "%%").replace('#', "##").replace('\0', " ");
+        // Interior NULs were replaced above, so CString::new cannot fail; fall back to silence.
+        let Ok(text) = CString::new(escaped) else { return };
+        let Ok(cat) = CString::new(LOG_CATEGORIES[category].0) else { return };
+        // SAFETY: the logger was given by the host for this purpose; every pointer is a valid
+        // NUL-terminated string that lives for the call.
+        unsafe { logger(self.environment, instance_name.as_ptr(), status, cat.as_ptr(), text.as_ptr()) }
+    }
+}
+
+/// One instance of the FMU.
+pub struct Instance {
+    /// [`INSTANCE_TAG`] while live.
+    pub tag: u64,
+    /// Copy of instanceName.
+    pub name: CString,
+    host: Host,
+    /// Enabled log categories (indexed like [`LOG_CATEGORIES`]).
+    enabled: [bool; 7],
+    /// The directory fmuResourceLocation names (None when the host gave none).
+    pub resources: Option<PathBuf>,
+    guid: String,
+    /// FMI phase.
+    pub phase: Phase,
+    variables: Vec<Variable>,
+    parameters: ModelParameters,
+    loads: Loads,
+    time: f64,
+    start_time: f64,
+    model: Option<ContactModel>,
+    outputs: Option<ContactOutputs>,
+    /// Whether `outputs` is stale (parameters or inputs changed in initialisation mode).
+    dirty: bool,
+    /// Strings returned by fmi2GetString, valid until the next call.
+    strings: Vec<CString>,
+}
+
+/// The result of a variable access: Ok, or the status and message to report.
+type Access2<T> = Result<T, (i32, String)>;
+
+fn error<T>(message: String) -> Access2<T> {
+    Err((status::ERROR, message))
+}
+
+impl Instance {
+    /// A new instance with the library defaults (nothing heavy is built).
+    pub fn new(name: CString, host: Host, logging_on: bool, resources: Option<PathBuf>, guid: String) -> Self {
+        let mut enabled = [logging_on; 7];
+        enabled[category::ERROR] = true;
+        enabled[category::FATAL] = true;
+        Self {
+            tag: INSTANCE_TAG,
+            name,
+            host,
+            enabled,
+            resources,
+            guid,
+            phase: Phase::Instantiated,
+            variables: model_description::variables(),
+            parameters: ModelParameters::default(),
+            loads: Loads::default(),
+            time: 0.0,
+            start_time: 0.0,
+            model: None,
+            outputs: None,
+            dirty: true,
+            strings: Vec::new(),
+        }
+    }
+
+    /// Logs in `category` when it is enabled.
+    pub fn log(&self, status: i32, category: usize, message: &str) {
+        if self.enabled[category] {
+            self.host.log(&self.name, status, category, message);
+        }
+    }
+
+    /// Logs an error message and returns fmi2Error.
+    pub fn fail(&self, message: &str) -> i32 {
+        self.log(status::ERROR, category::ERROR, message);
+        status::ERROR
+    }
+
+    /// Reports a status with its message in the matching category.
+    pub fn report(&self, status: i32, message: &str) -> i32 {
+        let category = match status {
+            status::WARNING => category::WARNING,
+            status::DISCARD => category::DISCARD,
+            status::FATAL => category::FATAL,
+            _ => category::ERROR,
+        };
+        self.log(status, category, message);
+        status
+    }
+
+    /// Checks that `function` may be called in the current phase.
+    pub fn allowed(&self, function: &str, phases: u32) -> bool {
+        if phases & self.phase.bit() != 0 {
+            return true;
+        }
+        self.fail(&format!("{function} must not be called in phase {:?} (illegal call sequence)", self.phase));
+        false
+    }
+
+    /// fmi2SetDebugLogging.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> i32 {
+        if categories.is_empty() {
+            self.enabled = [on; 7];
+            return status::OK;
+        }
+        let mut result = status::OK;
+        for name in categories {
+            match LOG_CATEGORIES.iter().position(|(c, _)| c == name) {
+                Some(category::ALL) => self.enabled = [on; 7],
+                Some(i) => self.enabled[i] = on,
+                None => {
+                    let declared: Vec<&str> = LOG_CATEGORIES.iter().map(|c| c.0).collect();
+                    result = self.fail(&format!(
+                        "fmi2SetDebugLogging: unknown log category {name:?} (allowed: {})",
+                        declared.join(", ")
+                    ));
+                }
+            }
+        }
+        result
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(&mut self, start_time: f64) -> i32 {
+        if !start_time.is_finite() {
+            return self.fail(&format!("fmi2SetupExperiment: startTime = {start_time} (allowed: a finite value)"));
+        }
+        self.start_time = start_time;
+        self.time = start_time;
+        status::OK
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> i32 {
+        self.phase = Phase::InitializationMode;
+        self.log(status::OK, category::EVENTS, "entered initialization mode");
+        status::OK
+    }
+
+    /// Builds the model when none matches the parameters, and solves it for the current loads
+    /// when the outputs are stale. The state is left as it was on error.
+    fn ensure_solved(&mut self) -> Result<(), String> {
+        let needs_build = self.model.as_ref().is_none_or(|m| *m.parameters() != self.parameters);
+        if needs_build {
+            self.log(status::OK, category::SOLVER, &format!("building {} random wheels", self.parameters.ensemble.wheels));
+            let started = std::time::Instant::now();
+            let model = ContactModel::build(&self.parameters).map_err(|e| format!("model build failed: {e}"))?;
+            self.log(status::OK, category::SOLVER, &format!("built in {:.3} s", started.elapsed().as_secs_f64()));
+            self.model = Some(model);
+            self.dirty = true;
+        }
+        if self.dirty || self.outputs.is_none() {
+            let outputs = self.solve()?;
+            self.outputs = Some(outputs);
+            self.dirty = false;
+        }
+        Ok(())
+    }
+
+    /// The balanced state for the current loads (the model must exist).
+    fn solve(&mut self) -> Result<ContactOutputs, String> {
+        let loads = self.loads;
+        let model = self.model.as_mut().ok_or_else(|| "no model built (internal)".to_string())?;
+        let started = std::time::Instant::now();
+        let outputs = model
+            .solve(&loads)
+            .map_err(|e| format!("no balanced state for Fn = {} N/m, Ft = {} N/m, a = {} m: {e}", loads.normal_force, loads.tangential_force, loads.set_depth))?;
+        self.log(
+            status::OK,
+            category::SOLVER,
+            &format!(
+                "balanced state for Fn = {} N/m, a = {} m in {:.3} s: residual {:e}, converged {}",
+                loads.normal_force,
+                loads.set_depth,
+                started.elapsed().as_secs_f64(),
+                outputs.residual,
+                outputs.converged
+            ),
+        );
+        Ok(outputs)
+    }
+
+    /// fmi2ExitInitializationMode: the heavy build and the first equilibrium.
+    pub fn exit_initialization_mode(&mut self) -> i32 {
+        if let Err(e) = self.ensure_solved() {
+            return self.fail(&format!("fmi2ExitInitializationMode: {e}"));
+        }
+        self.phase = Phase::StepComplete;
+        self.log(status::OK, category::EVENTS, "initialised: outputs valid at the start time");
+        self.convergence_status("fmi2ExitInitializationMode")
+    }
+
+    fn convergence_status(&self, function: &str) -> i32 {
+        match &self.outputs {
+            Some(o) if !o.converged => self.report(
+                status::WARNING,
+                &format!(
+                    "{function}: the equilibrium did not reach the tolerance: forceResidual = {:e} (allowed: <= {:e})",
+                    o.residual, self.parameters.solver.tolerance
+                ),
+            ),
+            _ => status::OK,
+        }
+    }
+
+    /// fmi2DoStep: the balanced state for the inputs set before; h only advances time.
+    pub fn do_step(&mut self, t: f64, h: f64) -> i32 {
+        if !(h.is_finite() && h > 0.0) {
+            return self.fail(&format!("fmi2DoStep: communicationStepSize = {h} (allowed: 0 < value, finite)"));
+        }
+        let tolerance = 1e-9 * self.time.abs().max(1.0);
+        if !t.is_finite() || (t - self.time).abs() > tolerance {
+            return self.fail(&format!(
+                "fmi2DoStep: currentCommunicationPoint = {t} (allowed: the current time {} of the FMU)",
+                self.time
+            ));
+        }
+        if self.model.as_ref().is_none_or(|m| *m.parameters() != self.parameters) {
+            // After a deserialised state: rebuild from the restored parameters.
+            self.dirty = true;
+        }
+        let previous_dirty = self.dirty;
+        self.dirty = true;
+        if let Err(e) = self.ensure_solved() {
+            self.dirty = previous_dirty;
+            return self.fail(&format!("fmi2DoStep at t = {t}: {e}"));
+        }
+        self.time = t + h;
+        self.log(status::OK, category::EVENTS, &format!("step {t} -> {}", self.time));
+        self.convergence_status("fmi2DoStep")
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> i32 {
+        self.phase = Phase::Terminated;
+        self.log(status::OK, category::EVENTS, "terminated");
+        status::OK
+    }
+
+    /// fmi2Reset: back to the state after fmi2Instantiate (the built model is kept as a cache,
+    /// used again only if the parameters match).
+    pub fn reset(&mut self) -> i32 {
+        self.phase = Phase::Instantiated;
+        self.parameters = ModelParameters::default();
+        self.loads = Loads::default();
+        self.time = 0.0;
+        self.start_time = 0.0;
+        self.outputs = None;
+        self.dirty = true;
+        self.log(status::OK, category::EVENTS, "reset");
+        status::OK
+    }
+
+    /// Current time.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn variable(&self, vr: u32) -> Access2<&Variable> {
+        match self.variables.iter().find(|v| v.value_reference == vr) {
+            Some(v) => Ok(v),
+            None => error(format!("unknown value reference {vr}")),
+        }
+    }
+
+    /// Reads variable `vr` (building and solving first when an output is asked for in
+    /// initialisation mode).
+    fn get(&mut self, vr: u32, wanted: &str) -> Access2<Value> {
+        let v = self.variable(vr)?.clone();
+        let type_ok = match (v.var_type(), wanted) {
+            (VarType::Real, "Real") | (VarType::Boolean, "Boolean") | (VarType::String, "String") => true,
+            (VarType::Integer | VarType::Enumeration(_), "Integer") => true,
+            _ => false,
+        };
+        if !type_ok {
+            return error(format!("variable {} (vr {vr}) is not of type {wanted}", v.name));
+        }
+        let computed = v.causality() == Causality::Output && !matches!(v.access, Access::ConstantReal(_));
+        if computed && self.phase == Phase::InitializationMode {
+            if let Err(e) = self.ensure_solved() {
+                return error(format!("{} cannot be computed in initialization mode: {e}", v.name));
+            }
+        }
+        match v.value(&self.parameters, &self.loads, self.outputs.as_ref()) {
+            Some(value) => Ok(value),
+            None => error(format!("{} has no value yet (no balanced state solved)", v.name)),
+        }
+    }
+
+    /// Checks that `v` may be set now.
+    fn settable(&self, v: &Variable) -> Access2<()> {
+        match v.causality() {
+            Causality::Output => error(format!("{} is an output and cannot be set", v.name)),
+            Causality::Parameter if !matches!(self.phase, Phase::Instantiated | Phase::InitializationMode) => error(format!(
+                "{} is a fixed parameter: it can be set only before fmi2ExitInitializationMode (phase is {:?})",
+                v.name, self.phase
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    fn out_of_range<T>(v: &Variable, value: impl std::fmt::Display) -> Access2<T> {
+        let unit = v.unit.map(|u| format!(" {u}")).unwrap_or_default();
+        error(format!(
+            "{} = {value}{unit} is out of range (allowed: {}{unit}; {})",
+            v.name,
+            v.range_text(),
+            v.description
+        ))
+    }
+
+    fn set(&mut self, vr: u32, value: Value) -> Access2<()> {
+        let v = self.variable(vr)?.clone();
+        self.settable(&v)?;
+        match (v.access, value) {
+            (Access::ParameterReal { set, .. }, Value::Real(x)) => {
+                if !v.in_range(x) {
+                    return Self::out_of_range(&v, x);
+                }
+                set(&mut self.parameters, x);
+            }
+            (Access::Input { set, .. }, Value::Real(x)) => {
+                if !v.in_range(x) {
+                    return Self::out_of_range(&v, x);
+                }
+                set(&mut self.loads, x);
+            }
+            (Access::ParameterInteger { set, .. }, Value::Integer(i)) => {
+                if !v.in_range(f64::from(i)) {
+                    return Self::out_of_range(&v, i);
+                }
+                set(&mut self.parameters, i);
+            }
+            (Access::ParameterEnumeration { ty, set, .. }, Value::Integer(i)) => {
+                if !set(&mut self.parameters, i) {
+                    let items: Vec<String> = ty.items.iter().map(|(n, x, _)| format!("{x} ({n})")).collect();
+                    return error(format!("{} = {i} is no item of {} (allowed: {})", v.name, ty.name, items.join(", ")));
+                }
+            }
+            (Access::ParameterBoolean { set, .. }, Value::Boolean(b)) => set(&mut self.parameters, b),
+            (Access::ParameterString { set, .. }, Value::String(s)) => set(&mut self.parameters, &s),
+            (_, value) => {
+                return error(format!("variable {} (vr {vr}) is not of the type of {value:?}", v.name));
+            }
+        }
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// fmi2GetReal / Integer / Boolean / String: `read` is called once per value.
+    pub fn get_values(&mut self, function: &str, wanted: &str, vrs: &[u32], mut write: impl FnMut(usize, Value)) -> i32 {
+        if wanted == "String" {
+            self.strings.clear();
+        }
+        for (i, &vr) in vrs.iter().enumerate() {
+            match self.get(vr, wanted) {
+                Ok(value) => write(i, value),
+                Err((s, m)) => return self.report(s, &format!("{function}: {m}")),
+            }
+        }
+        status::OK
+    }
+
+    /// Keeps `s` alive until the next fmi2GetString and returns its pointer.
+    pub fn keep_string(&mut self, s: String) -> *const c_char {
+        // Strings of the table never contain NUL; one that did is cut at the NUL.
+        let c = CString::new(s).unwrap_or_else(|e| {
+            let n = e.nul_position();
+            let mut bytes = e.into_vec();
+            bytes.truncate(n);
+            CString::new(bytes).unwrap_or_default()
+        });
+        let ptr = c.as_ptr();
+        self.strings.push(c);
+        ptr
+    }
+
+    /// fmi2SetReal / Integer / Boolean / String. Stops at the first refused value; values set
+    /// before it stay set.
+    pub fn set_values(&mut self, function: &str, values: impl IntoIterator<Item = (u32, Value)>) -> i32 {
+        for (vr, value) in values {
+            if let Err((s, m)) = self.set(vr, value) {
+                return self.report(s, &format!("{function}: {m}"));
+            }
+        }
+        status::OK
+    }
+
+    /// fmi2GetFMUstate.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            tag: SNAPSHOT_TAG,
+            data: SnapshotData {
+                guid: self.guid.clone(),
+                phase: self.phase,
+                parameters: self.parameters.clone(),
+                loads: self.loads,
+                time_bits: self.time.to_bits(),
+                start_time_bits: self.start_time.to_bits(),
+                outputs: self.outputs.clone(),
+            },
+            model: self.model.clone(),
+        }
+    }
+
+    /// fmi2SetFMUstate. Keeps the current model when it was built from the same parameters.
+    pub fn restore(&mut self, snapshot: &Snapshot) {
+        let d = &snapshot.data;
+        let current_matches = self.model.as_ref().is_some_and(|m| *m.parameters() == d.parameters);
+        if !current_matches {
+            self.model = snapshot.model.clone().filter(|m| *m.parameters() == d.parameters);
+        }
+        self.phase = d.phase;
+        self.parameters = d.parameters.clone();
+        self.loads = d.loads;
+        self.time = f64::from_bits(d.time_bits);
+        self.start_time = f64::from_bits(d.start_time_bits);
+        self.outputs = d.outputs.clone();
+        self.dirty = self.outputs.is_none();
+        self.log(status::OK, category::EVENTS, &format!("FMU state restored at t = {}", self.time));
+    }
+
+    /// The GUID the instance was created for.
+    pub fn guid(&self) -> &str {
+        &self.guid
+    }
+}

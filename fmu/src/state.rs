@@ -1,0 +1,178 @@
+//! The FMU state (fmi2GetFMUstate and friends) and its serialised form.
+//!
+//! The model is a pure function of (parameters, loads), so the state is the parameters, the
+//! current inputs, the time, the FMI phase and the last outputs. In-process snapshots also
+//! keep a clone of the built `ContactModel`, so that restoring costs no rebuild; a
+//! deserialised snapshot rebuilds it from the parameters when next needed.
+//!
+//! Serialised layout (little-endian): magic `GCFMUST\0` (8 bytes), format version (u32),
+//! payload length (u64), payload (JSON), checksum (u64 FNV-1a of all preceding bytes).
+
+use grinding_contact::model::{ContactModel, ContactOutputs};
+use grinding_contact::parameters::{Loads, ModelParameters};
+use serde::{Deserialize, Serialize};
+
+use crate::instance::Phase;
+
+/// First bytes of every serialised state.
+pub const MAGIC: &[u8; 8] = b"GCFMUST\0";
+/// Version of the serialised format; other versions are refused.
+pub const FORMAT_VERSION: u32 = 1;
+const HEADER: usize = 8 + 4 + 8;
+const TRAILER: usize = 8;
+
+/// Tag that marks a live snapshot allocation (guards against foreign pointers).
+pub const SNAPSHOT_TAG: u64 = 0x4743_534e_4150_5348;
+
+/// One saved FMU state.
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    /// [`SNAPSHOT_TAG`] while the allocation is live.
+    pub tag: u64,
+    /// What is serialised.
+    pub data: SnapshotData,
+    /// The built model at the time of the snapshot (in-process only).
+    pub model: Option<ContactModel>,
+}
+
+/// The serialisable part of a snapshot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SnapshotData {
+    /// GUID of the FMU that wrote it.
+    pub guid: String,
+    /// FMI phase.
+    pub phase: Phase,
+    /// Parameters.
+    pub parameters: ModelParameters,
+    /// Current inputs.
+    pub loads: Loads,
+    /// Current communication point, as f64 bits (exact).
+    pub time_bits: u64,
+    /// Start time given to fmi2SetupExperiment, as f64 bits.
+    pub start_time_bits: u64,
+    /// The outputs of the last balanced state.
+    pub outputs: Option<ContactOutputs>,
+}
+
+/// 64-bit FNV-1a: every step is a bijection of the hash state, so any change of one byte
+/// changes the result.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+impl SnapshotData {
+    /// The serialised bytes.
+    pub fn serialize(&self) -> Result<Vec<u8>, String> {
+        let payload = serde_json::to_vec(self).map_err(|e| format!("cannot serialise the FMU state: {e}"))?;
+        let mut out = Vec::with_capacity(HEADER + payload.len() + TRAILER);
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&payload);
+        let checksum = fnv1a64(&out);
+        out.extend_from_slice(&checksum.to_le_bytes());
+        Ok(out)
+    }
+
+    /// Reads serialised bytes; refuses foreign, truncated, corrupt or other-version bytes and
+    /// states of another FMU (`guid`).
+    pub fn deserialize(bytes: &[u8], guid: &str) -> Result<Self, String> {
+        if bytes.len() < HEADER + TRAILER {
+            return Err(format!(
+                "serialised FMU state has {} bytes (allowed: at least {}): truncated or foreign",
+                bytes.len(),
+                HEADER + TRAILER
+            ));
+        }
+        if &bytes[..8] != MAGIC {
+            return Err("serialised FMU state does not start with the magic GCFMUST: not a GrindingContact state".into());
+        }
+        let mut word4 = [0u8; 4];
+        word4.copy_from_slice(&bytes[8..12]);
+        let version = u32::from_le_bytes(word4);
+        if version != FORMAT_VERSION {
+            return Err(format!(
+                "serialised FMU state has format version {version} (allowed: {FORMAT_VERSION})"
+            ));
+        }
+        let mut word8 = [0u8; 8];
+        word8.copy_from_slice(&bytes[12..20]);
+        let length = u64::from_le_bytes(word8);
+        let available = (bytes.len() - HEADER - TRAILER) as u64;
+        if length != available {
+            return Err(format!(
+                "serialised FMU state declares a payload of {length} bytes but {available} follow (allowed: equal): truncated or corrupt"
+            ));
+        }
+        let body = bytes.len() - TRAILER;
+        word8.copy_from_slice(&bytes[body..]);
+        let stored = u64::from_le_bytes(word8);
+        let actual = fnv1a64(&bytes[..body]);
+        if stored != actual {
+            return Err(format!(
+                "serialised FMU state is corrupt: checksum {actual:#018x} does not match the stored {stored:#018x}"
+            ));
+        }
+        let data: SnapshotData = serde_json::from_slice(&bytes[HEADER..body])
+            .map_err(|e| format!("serialised FMU state does not decode: {e}"))?;
+        if data.guid != guid {
+            return Err(format!(
+                "serialised FMU state was written by an FMU with guid {} (allowed: {guid})",
+                data.guid
+            ));
+        }
+        Ok(data)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> SnapshotData {
+        let mut parameters = ModelParameters::default();
+        parameters.contact.yield_stress = Some(0.1 + 0.2);
+        SnapshotData {
+            guid: "{g}".into(),
+            phase: Phase::StepComplete,
+            parameters,
+            loads: Loads { normal_force: 1.0 / 3.0, ..Loads::default() },
+            time_bits: (0.1f64 + 0.7).to_bits(),
+            start_time_bits: 0,
+            outputs: None,
+        }
+    }
+
+    #[test]
+    fn serialised_state_reads_back_bit_for_bit() {
+        let s = sample();
+        let bytes = s.serialize().expect("serialises");
+        assert_eq!(SnapshotData::deserialize(&bytes, "{g}").expect("reads"), s);
+    }
+
+    #[test]
+    fn every_truncation_and_every_single_bit_flip_is_refused() {
+        let bytes = sample().serialize().expect("serialises");
+        for n in 0..bytes.len() {
+            assert!(SnapshotData::deserialize(&bytes[..n], "{g}").is_err(), "truncated to {n}");
+        }
+        for i in 0..bytes.len() {
+            for bit in 0..8 {
+                let mut b = bytes.clone();
+                b[i] ^= 1 << bit;
+                assert!(SnapshotData::deserialize(&b, "{g}").is_err(), "flip byte {i} bit {bit}");
+            }
+        }
+    }
+
+    #[test]
+    fn states_of_another_fmu_or_version_are_refused() {
+        let mut bytes = sample().serialize().expect("serialises");
+        assert!(SnapshotData::deserialize(&bytes, "{other}").unwrap_err().contains("guid"));
+        bytes[8] = 2;
+        let n = bytes.len() - 8;
+        let c = fnv1a64(&bytes[..n]).to_le_bytes();
+        bytes[n..].copy_from_slice(&c);
+        assert!(SnapshotData::deserialize(&bytes, "{g}").unwrap_err().contains("version 2"));
+    }
+}
