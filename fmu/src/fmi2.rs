@@ -254,10 +254,11 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     _toleranceDefined: fmi2Boolean,
     _tolerance: fmi2Real,
     startTime: fmi2Real,
-    _stopTimeDefined: fmi2Boolean,
-    _stopTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
 ) -> fmi2Status {
-    guarded(c, "fmi2SetupExperiment", mask::INSTANTIATED, |i| i.setup_experiment(startTime))
+    let stop = (stopTimeDefined != 0).then_some(stopTime);
+    guarded(c, "fmi2SetupExperiment", mask::INSTANTIATED, |i| i.setup_experiment(startTime, stop))
 }
 
 #[no_mangle]

@@ -150,6 +150,7 @@ pub struct Instance {
     loads: Loads,
     time: f64,
     start_time: f64,
+    stop_time: Option<f64>,
     model: Option<ContactModel>,
     outputs: Option<ContactOutputs>,
     /// Whether `outputs` is stale (parameters or inputs changed in initialisation mode).
@@ -168,9 +169,12 @@ fn error<T>(message: String) -> Access2<T> {
 impl Instance {
     /// A new instance with the library defaults (nothing heavy is built).
     pub fn new(name: CString, host: Host, logging_on: bool, resources: Option<PathBuf>, guid: String) -> Self {
+        // Status messages reach the host unless switched off; debug messages (events, solver)
+        // only with loggingOn.
         let mut enabled = [logging_on; 7];
-        enabled[category::ERROR] = true;
-        enabled[category::FATAL] = true;
+        for c in [category::WARNING, category::DISCARD, category::ERROR, category::FATAL] {
+            enabled[c] = true;
+        }
         Self {
             tag: INSTANCE_TAG,
             name,
@@ -184,6 +188,7 @@ impl Instance {
             loads: Loads::default(),
             time: 0.0,
             start_time: 0.0,
+            stop_time: None,
             model: None,
             outputs: None,
             dirty: true,
@@ -249,12 +254,16 @@ impl Instance {
     }
 
     /// fmi2SetupExperiment.
-    pub fn setup_experiment(&mut self, start_time: f64) -> i32 {
+    pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> i32 {
         if !start_time.is_finite() {
             return self.fail(&format!("fmi2SetupExperiment: startTime = {start_time} (allowed: a finite value)"));
         }
+        if let Some(stop) = stop_time.filter(|&s| !(s >= start_time)) {
+            return self.fail(&format!("fmi2SetupExperiment: stopTime = {stop} (allowed: stopTime >= startTime = {start_time})"));
+        }
         self.start_time = start_time;
         self.time = start_time;
+        self.stop_time = stop_time;
         status::OK
     }
 
@@ -355,7 +364,15 @@ impl Instance {
         }
         self.time = t + h;
         self.log(status::OK, category::EVENTS, &format!("step {t} -> {}", self.time));
-        self.convergence_status("fmi2DoStep")
+        let converged = self.convergence_status("fmi2DoStep");
+        match self.stop_time {
+            // The balanced state is still valid past stopTime (quasi-static), hence a warning.
+            Some(stop) if self.time > stop + 1e-9 * stop.abs().max(1.0) => self.report(
+                status::WARNING,
+                &format!("fmi2DoStep: the step ends at t = {} (allowed: <= stopTime = {stop})", self.time),
+            ),
+            _ => converged,
+        }
     }
 
     /// fmi2Terminate.
@@ -373,6 +390,7 @@ impl Instance {
         self.loads = Loads::default();
         self.time = 0.0;
         self.start_time = 0.0;
+        self.stop_time = None;
         self.outputs = None;
         self.dirty = true;
         self.log(status::OK, category::EVENTS, "reset");
@@ -525,6 +543,7 @@ impl Instance {
                 loads: self.loads,
                 time_bits: self.time.to_bits(),
                 start_time_bits: self.start_time.to_bits(),
+                stop_time_bits: self.stop_time.map(f64::to_bits),
                 outputs: self.outputs.clone(),
             },
             model: self.model.clone(),
@@ -543,6 +562,7 @@ impl Instance {
         self.loads = d.loads;
         self.time = f64::from_bits(d.time_bits);
         self.start_time = f64::from_bits(d.start_time_bits);
+        self.stop_time = d.stop_time_bits.map(f64::from_bits);
         self.outputs = d.outputs.clone();
         self.dirty = self.outputs.is_none();
         self.log(status::OK, category::EVENTS, &format!("FMU state restored at t = {}", self.time));

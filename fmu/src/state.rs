@@ -50,6 +50,8 @@ pub struct SnapshotData {
     pub time_bits: u64,
     /// Start time given to fmi2SetupExperiment, as f64 bits.
     pub start_time_bits: u64,
+    /// Stop time given to fmi2SetupExperiment, as f64 bits.
+    pub stop_time_bits: Option<u64>,
     /// The outputs of the last balanced state.
     pub outputs: Option<ContactOutputs>,
 }
@@ -139,6 +141,7 @@ mod tests {
             loads: Loads { normal_force: 1.0 / 3.0, ..Loads::default() },
             time_bits: (0.1f64 + 0.7).to_bits(),
             start_time_bits: 0,
+            stop_time_bits: Some(2.5f64.to_bits()),
             outputs: None,
         }
     }

@@ -19,8 +19,8 @@ pub const MODEL_NAME: &str = "GrindingContact";
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
     ("logEvents", "instance life cycle: instantiation, initialisation, steps, reset, state"),
     ("logSolver", "the model build and the equilibrium solves"),
-    ("logStatusWarning", "messages with status fmi2Warning"),
-    ("logStatusDiscard", "messages with status fmi2Discard"),
+    ("logStatusWarning", "messages with status fmi2Warning (on by default)"),
+    ("logStatusDiscard", "messages with status fmi2Discard (on by default)"),
     ("logStatusError", "messages with status fmi2Error (on by default)"),
     ("logStatusFatal", "messages with status fmi2Fatal (on by default)"),
     ("logAll", "every category"),
