@@ -160,9 +160,9 @@ pub struct Instance {
 }
 
 /// The result of a variable access: Ok, or the status and message to report.
-type Access2<T> = Result<T, (i32, String)>;
+type Outcome<T> = Result<T, (i32, String)>;
 
-fn error<T>(message: String) -> Access2<T> {
+fn error<T>(message: String) -> Outcome<T> {
     Err((status::ERROR, message))
 }
 
@@ -402,7 +402,7 @@ impl Instance {
         self.time
     }
 
-    fn variable(&self, vr: u32) -> Access2<&Variable> {
+    fn variable(&self, vr: u32) -> Outcome<&Variable> {
         match self.variables.iter().find(|v| v.value_reference == vr) {
             Some(v) => Ok(v),
             None => error(format!("unknown value reference {vr}")),
@@ -411,7 +411,7 @@ impl Instance {
 
     /// Reads variable `vr` (building and solving first when an output is asked for in
     /// initialisation mode).
-    fn get(&mut self, vr: u32, wanted: &str) -> Access2<Value> {
+    fn get(&mut self, vr: u32, wanted: &str) -> Outcome<Value> {
         let v = self.variable(vr)?.clone();
         let type_ok = match (v.var_type(), wanted) {
             (VarType::Real, "Real") | (VarType::Boolean, "Boolean") | (VarType::String, "String") => true,
@@ -434,7 +434,7 @@ impl Instance {
     }
 
     /// Checks that `v` may be set now.
-    fn settable(&self, v: &Variable) -> Access2<()> {
+    fn settable(&self, v: &Variable) -> Outcome<()> {
         match v.causality() {
             Causality::Output => error(format!("{} is an output and cannot be set", v.name)),
             Causality::Parameter if !matches!(self.phase, Phase::Instantiated | Phase::InitializationMode) => error(format!(
@@ -445,7 +445,7 @@ impl Instance {
         }
     }
 
-    fn out_of_range<T>(v: &Variable, value: impl std::fmt::Display) -> Access2<T> {
+    fn out_of_range<T>(v: &Variable, value: impl std::fmt::Display) -> Outcome<T> {
         let unit = v.unit.map(|u| format!(" {u}")).unwrap_or_default();
         error(format!(
             "{} = {value}{unit} is out of range (allowed: {}{unit}; {})",
@@ -455,7 +455,7 @@ impl Instance {
         ))
     }
 
-    fn set(&mut self, vr: u32, value: Value) -> Access2<()> {
+    fn set(&mut self, vr: u32, value: Value) -> Outcome<()> {
         let v = self.variable(vr)?.clone();
         self.settable(&v)?;
         match (v.access, value) {
@@ -493,7 +493,7 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2GetReal / Integer / Boolean / String: `read` is called once per value.
+    /// fmi2GetReal / Integer / Boolean / String: `write` receives each value with its index.
     pub fn get_values(&mut self, function: &str, wanted: &str, vrs: &[u32], mut write: impl FnMut(usize, Value)) -> i32 {
         if wanted == "String" {
             self.strings.clear();
