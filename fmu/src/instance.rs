@@ -159,6 +159,23 @@ pub struct Instance {
     strings: Vec<CString>,
 }
 
+/// " (FMU variable X)" when the library error names a field of the table: library fields
+/// carry a unit suffix (`normal_force_n_per_m`), so the table field's last segment is matched
+/// as a prefix.
+fn variable_of(variables: &[Variable], e: &grinding_contact::Error) -> String {
+    let field = match e {
+        grinding_contact::Error::OutOfRange { field, .. } => *field,
+        grinding_contact::Error::Designation { .. } => "designation",
+        _ => return String::new(),
+    };
+    variables
+        .iter()
+        .filter(|v| v.causality() != Causality::Output)
+        .find(|v| v.field.rsplit('.').next().is_some_and(|last| field == last || field.starts_with(&format!("{last}_"))))
+        .map(|v| format!(" (FMU variable {})", v.name))
+        .unwrap_or_default()
+}
+
 /// The result of a variable access: Ok, or the status and message to report.
 type Outcome<T> = Result<T, (i32, String)>;
 
@@ -281,7 +298,8 @@ impl Instance {
         if needs_build {
             self.log(status::OK, category::SOLVER, &format!("building {} random wheels", self.parameters.ensemble.wheels));
             let started = std::time::Instant::now();
-            let model = ContactModel::build(&self.parameters).map_err(|e| format!("model build failed: {e}"))?;
+            let model = ContactModel::build(&self.parameters)
+                .map_err(|e| format!("model build failed: {e}{}", self.variable_of(&e)))?;
             self.log(status::OK, category::SOLVER, &format!("built in {:.3} s", started.elapsed().as_secs_f64()));
             self.model = Some(model);
             self.dirty = true;
@@ -301,7 +319,15 @@ impl Instance {
         let started = std::time::Instant::now();
         let outputs = model
             .solve(&loads)
-            .map_err(|e| format!("no balanced state for Fn = {} N/m, Ft = {} N/m, a = {} m: {e}", loads.normal_force, loads.tangential_force, loads.set_depth))?;
+            .map_err(|e| {
+                format!(
+                    "no balanced state for Fn = {} N/m, Ft = {} N/m, a = {} m: {e}{}",
+                    loads.normal_force,
+                    loads.tangential_force,
+                    loads.set_depth,
+                    variable_of(&self.variables, &e)
+                )
+            })?;
         self.log(
             status::OK,
             category::SOLVER,
@@ -315,6 +341,10 @@ impl Instance {
             ),
         );
         Ok(outputs)
+    }
+
+    fn variable_of(&self, e: &grinding_contact::Error) -> String {
+        variable_of(&self.variables, e)
     }
 
     /// fmi2ExitInitializationMode: the heavy build and the first equilibrium.
@@ -571,5 +601,27 @@ impl Instance {
     /// The GUID the instance was created for.
     pub fn guid(&self) -> &str {
         &self.guid
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grinding_contact::Error;
+
+    #[test]
+    fn library_errors_are_traced_to_the_fmu_variable_of_their_field() {
+        let vars = model_description::variables();
+        let of = |e: Error| variable_of(&vars, &e);
+        assert_eq!(of(Error::out_of_range("normal_force_n_per_m", -1.0, "0 <= value")), " (FMU variable Fn)");
+        assert_eq!(of(Error::out_of_range("wheel_diameter_m", 0.0, "0 < value")), " (FMU variable d_s)");
+        let designation = Error::Designation {
+            designation: "Q9".into(),
+            field: "mesh",
+            value: "9".into(),
+            allowed: "FEPA F".into(),
+        };
+        assert_eq!(of(designation), " (FMU variable wheel)");
+        assert_eq!(of(Error::Solver("singular".into())), "");
     }
 }

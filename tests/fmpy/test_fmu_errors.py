@@ -87,9 +87,10 @@ def expect_error(call, log, *fragments, status=FMI_ERROR):
     ("Ft", math.inf, ["Ft = inf", "allowed"]),
 ])
 def test_nan_or_negative_inputs_are_refused_naming_variable_value_and_range(model, running, name, value, fragments):
-    slave, log, before = running
+    slave, log, _ = running
+    previous = model.get(slave, [name])
     expect_error(lambda: model.set(slave, {name: value}), log, *fragments)
-    assert model.get(slave, [name]) != {name: value}
+    assert model.get(slave, [name]) == previous  # the refused value was not applied
 
 
 def test_a_step_the_model_refuses_keeps_the_previous_state_and_the_instance_usable(model, running, reference):
@@ -183,6 +184,8 @@ def test_every_log_category_switches_its_messages_on_and_off(model):
     provoke()
     assert "Fn = NaN" in log.text()
     expect_error(lambda: slave.setDebugLogging(True, ["logNoSuchCategory"]), log, "logNoSuchCategory")
+    # The logger takes a printf format: % is doubled; # is doubled since #r1# names a variable.
+    expect_error(lambda: slave.setDebugLogging(True, ["log%s#r1#"]), log, '"log%%s##r1##"')
     slave.freeInstance()
 
 
