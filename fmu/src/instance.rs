@@ -575,6 +575,7 @@ impl Instance {
                 start_time_bits: self.start_time.to_bits(),
                 stop_time_bits: self.stop_time.map(f64::to_bits),
                 outputs: self.outputs.clone(),
+                outputs_stale: self.dirty,
             },
             model: self.model.clone(),
         }
@@ -594,7 +595,7 @@ impl Instance {
         self.start_time = f64::from_bits(d.start_time_bits);
         self.stop_time = d.stop_time_bits.map(f64::from_bits);
         self.outputs = d.outputs.clone();
-        self.dirty = self.outputs.is_none();
+        self.dirty = d.outputs_stale || self.outputs.is_none();
         self.log(status::OK, category::EVENTS, &format!("FMU state restored at t = {}", self.time));
     }
 

@@ -54,6 +54,8 @@ pub struct SnapshotData {
     pub stop_time_bits: Option<u64>,
     /// The outputs of the last balanced state.
     pub outputs: Option<ContactOutputs>,
+    /// Whether those outputs are stale (parameters or inputs changed in initialisation mode).
+    pub outputs_stale: bool,
 }
 
 /// 64-bit FNV-1a: every step is a bijection of the hash state, so any change of one byte
@@ -143,6 +145,7 @@ mod tests {
             start_time_bits: 0,
             stop_time_bits: Some(2.5f64.to_bits()),
             outputs: None,
+            outputs_stale: true,
         }
     }
 
