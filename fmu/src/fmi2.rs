@@ -74,7 +74,12 @@ unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
 }
 
 /// Runs `body` on the instance after the pointer and phase checks, catching panics.
-fn guarded(c: fmi2Component, function: &str, phases: u32, body: impl FnOnce(&mut Instance) -> fmi2Status) -> fmi2Status {
+fn guarded(
+    c: fmi2Component,
+    function: &str,
+    phases: u32,
+    body: impl FnOnce(&mut Instance) -> fmi2Status,
+) -> fmi2Status {
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: see `instance`.
         let Some(i) = (unsafe { instance(c) }) else { return status::ERROR };
@@ -186,7 +191,11 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let host = Host { logger: f.logger, environment: f.componentEnvironment };
         let name = unsafe { string(instanceName) }.unwrap_or_default();
         if name.is_empty() {
-            log_without_instance(&host, "", "fmi2Instantiate: instanceName is NULL or empty (allowed: a non-empty string)");
+            log_without_instance(
+                &host,
+                "",
+                "fmi2Instantiate: instanceName is NULL or empty (allowed: a non-empty string)",
+            );
             return std::ptr::null_mut();
         }
         if fmuType != FMI2_CO_SIMULATION {
@@ -198,7 +207,11 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let expected = match model_description::guid() {
             Ok(g) => g,
             Err(e) => {
-                log_without_instance(&host, &name, &format!("fmi2Instantiate: cannot derive the GUID: {e}"));
+                log_without_instance(
+                    &host,
+                    &name,
+                    &format!("fmi2Instantiate: cannot derive the GUID: {e}"),
+                );
                 return std::ptr::null_mut();
             }
         };
@@ -227,7 +240,10 @@ pub unsafe extern "C" fn fmi2Instantiate(
         };
         let instance = Instance::new(cname, host, loggingOn != 0, resources, expected);
         if instance.resources.is_none() {
-            instance.report(status::WARNING, "fmi2Instantiate: no fmuResourceLocation given: the model has no resources");
+            instance.report(
+                status::WARNING,
+                "fmi2Instantiate: no fmuResourceLocation given: the model has no resources",
+            );
         }
         instance.log(status::OK, category::EVENTS, &format!("instantiated {name}"));
         Box::into_raw(Box::new(instance)) as fmi2Component
@@ -291,8 +307,11 @@ macro_rules! getter {
             value: *mut $ty,
         ) -> fmi2Status {
             guarded(c, stringify!($name), mask::GET, |i| {
-                let (Some(vrs), Some(out)) = (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) }) else {
-                    return i.fail(concat!(stringify!($name), ": vr or value is NULL with nvr > 0"));
+                let (Some(vrs), Some(out)) =
+                    (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
+                else {
+                    return i
+                        .fail(concat!(stringify!($name), ": vr or value is NULL with nvr > 0"));
                 };
                 let mut values = Vec::with_capacity(nvr);
                 let s = i.get_values(stringify!($name), $wanted, vrs, |_, v| values.push(v));
@@ -333,8 +352,11 @@ macro_rules! setter {
             value: *const $ty,
         ) -> fmi2Status {
             guarded(c, stringify!($name), mask::SET, |i| {
-                let (Some(vrs), Some(values)) = (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) else {
-                    return i.fail(concat!(stringify!($name), ": vr or value is NULL with nvr > 0"));
+                let (Some(vrs), Some(values)) =
+                    (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
+                else {
+                    return i
+                        .fail(concat!(stringify!($name), ": vr or value is NULL with nvr > 0"));
                 };
                 let convert: fn(&$ty) -> Option<Value> = $convert;
                 let mut pairs = Vec::with_capacity(nvr);
@@ -387,7 +409,10 @@ unsafe fn store(state: *mut fmi2FMUstate, new: Snapshot) -> bool {
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     guarded(c, "fmi2GetFMUstate", mask::ANY, |i| {
         if FMUstate.is_null() {
             return i.fail("fmi2GetFMUstate: FMUstate is NULL");
@@ -405,7 +430,10 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
     guarded(c, "fmi2SetFMUstate", mask::ANY, |i| match unsafe { snapshot(FMUstate) } {
         Some(s) => {
             if s.data.guid != i.guid() {
-                return i.fail(&format!("fmi2SetFMUstate: the state belongs to an FMU with guid {}", s.data.guid));
+                return i.fail(&format!(
+                    "fmi2SetFMUstate: the state belongs to an FMU with guid {}",
+                    s.data.guid
+                ));
             }
             i.restore(s);
             status::OK
@@ -415,7 +443,10 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     guarded(c, "fmi2FreeFMUstate", mask::ANY, |i| {
         if FMUstate.is_null() {
             return i.fail("fmi2FreeFMUstate: FMUstate is NULL");
@@ -439,10 +470,15 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     guarded(c, "fmi2SerializedFMUstateSize", mask::ANY, |i| {
         let Some(s) = (unsafe { snapshot(FMUstate) }) else {
-            return i.fail("fmi2SerializedFMUstateSize: FMUstate is NULL or not a state of this FMU");
+            return i
+                .fail("fmi2SerializedFMUstateSize: FMUstate is NULL or not a state of this FMU");
         };
         if size.is_null() {
             return i.fail("fmi2SerializedFMUstateSize: size is NULL");
@@ -479,7 +515,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
             ));
         }
         // SAFETY: the host provides `size` >= bytes.len() writable bytes.
-        unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), serializedState as *mut u8, bytes.len()) };
+        unsafe {
+            std::ptr::copy_nonoverlapping(bytes.as_ptr(), serializedState as *mut u8, bytes.len())
+        };
         status::OK
     })
 }
@@ -523,7 +561,9 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
     guarded(c, "fmi2GetDirectionalDerivative", mask::GET, |i| {
-        i.fail("fmi2GetDirectionalDerivative is not provided (providesDirectionalDerivative = false)")
+        i.fail(
+            "fmi2GetDirectionalDerivative is not provided (providesDirectionalDerivative = false)",
+        )
     })
 }
 
@@ -560,7 +600,9 @@ pub unsafe extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
-    guarded(c, "fmi2DoStep", mask::STEP_COMPLETE, |i| i.do_step(currentCommunicationPoint, communicationStepSize))
+    guarded(c, "fmi2DoStep", mask::STEP_COMPLETE, |i| {
+        i.do_step(currentCommunicationPoint, communicationStepSize)
+    })
 }
 
 #[no_mangle]
@@ -572,7 +614,11 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
 const STATUS_PHASES: u32 = mask::STEP_COMPLETE | mask::TERMINATED | mask::ERROR;
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
     guarded(c, "fmi2GetStatus", STATUS_PHASES, |i| {
         if value.is_null() {
             return i.fail("fmi2GetStatus: value is NULL");
@@ -588,7 +634,11 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, valu
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     guarded(c, "fmi2GetRealStatus", STATUS_PHASES, |i| {
         if value.is_null() {
             return i.fail("fmi2GetRealStatus: value is NULL");
@@ -603,14 +653,25 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, 
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKind, _value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    _value: *mut fmi2Integer,
+) -> fmi2Status {
     guarded(c, "fmi2GetIntegerStatus", STATUS_PHASES, |i| {
-        i.report(status::DISCARD, &format!("fmi2GetIntegerStatus: status kind {s} has no Integer value in FMI 2.0"))
+        i.report(
+            status::DISCARD,
+            &format!("fmi2GetIntegerStatus: status kind {s} has no Integer value in FMI 2.0"),
+        )
     })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     guarded(c, "fmi2GetBooleanStatus", STATUS_PHASES, |i| {
         if value.is_null() {
             return i.fail("fmi2GetBooleanStatus: value is NULL");
@@ -626,8 +687,15 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKin
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, _value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    _value: *mut fmi2String,
+) -> fmi2Status {
     guarded(c, "fmi2GetStringStatus", STATUS_PHASES, |i| {
-        i.report(status::DISCARD, &format!("fmi2GetStringStatus: status kind {s}: no asynchronous step exists"))
+        i.report(
+            status::DISCARD,
+            &format!("fmi2GetStringStatus: status kind {s}: no asynchronous step exists"),
+        )
     })
 }

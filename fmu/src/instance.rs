@@ -34,7 +34,8 @@ pub mod status {
 }
 
 /// The host's logger (C-variadic; called with the message as the only format string).
-pub type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+pub type Logger =
+    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
 
 /// The FMI phases of a Co-Simulation instance (FMI 2.0, Fig. 9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -127,7 +128,9 @@ impl Host {
         let Ok(cat) = CString::new(LOG_CATEGORIES[category].0) else { return };
         // SAFETY: the logger was given by the host for this purpose; every pointer is a valid
         // NUL-terminated string that lives for the call.
-        unsafe { logger(self.environment, instance_name.as_ptr(), status, cat.as_ptr(), text.as_ptr()) }
+        unsafe {
+            logger(self.environment, instance_name.as_ptr(), status, cat.as_ptr(), text.as_ptr())
+        }
     }
 }
 
@@ -171,7 +174,12 @@ fn variable_of(variables: &[Variable], e: &grinding_contact::Error) -> String {
     variables
         .iter()
         .filter(|v| v.causality() != Causality::Output)
-        .find(|v| v.field.rsplit('.').next().is_some_and(|last| field == last || field.starts_with(&format!("{last}_"))))
+        .find(|v| {
+            v.field
+                .rsplit('.')
+                .next()
+                .is_some_and(|last| field == last || field.starts_with(&format!("{last}_")))
+        })
         .map(|v| format!(" (FMU variable {})", v.name))
         .unwrap_or_default()
 }
@@ -185,7 +193,13 @@ fn error<T>(message: String) -> Outcome<T> {
 
 impl Instance {
     /// A new instance with the library defaults (nothing heavy is built).
-    pub fn new(name: CString, host: Host, logging_on: bool, resources: Option<PathBuf>, guid: String) -> Self {
+    pub fn new(
+        name: CString,
+        host: Host,
+        logging_on: bool,
+        resources: Option<PathBuf>,
+        guid: String,
+    ) -> Self {
         // Status messages reach the host unless switched off; debug messages (events, solver)
         // only with loggingOn.
         let mut enabled = [logging_on; 7];
@@ -243,7 +257,10 @@ impl Instance {
         if phases & self.phase.bit() != 0 {
             return true;
         }
-        self.fail(&format!("{function} must not be called in phase {:?} (illegal call sequence)", self.phase));
+        self.fail(&format!(
+            "{function} must not be called in phase {:?} (illegal call sequence)",
+            self.phase
+        ));
         false
     }
 
@@ -273,9 +290,11 @@ impl Instance {
     /// fmi2SetupExperiment.
     pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> i32 {
         if !start_time.is_finite() {
-            return self.fail(&format!("fmi2SetupExperiment: startTime = {start_time} (allowed: a finite value)"));
+            return self.fail(&format!(
+                "fmi2SetupExperiment: startTime = {start_time} (allowed: a finite value)"
+            ));
         }
-        if let Some(stop) = stop_time.filter(|&s| !(s >= start_time)) {
+        if let Some(stop) = stop_time.filter(|&s| s.is_nan() || s < start_time) {
             return self.fail(&format!("fmi2SetupExperiment: stopTime = {stop} (allowed: stopTime >= startTime = {start_time})"));
         }
         self.start_time = start_time;
@@ -296,11 +315,19 @@ impl Instance {
     fn ensure_solved(&mut self) -> Result<(), String> {
         let needs_build = self.model.as_ref().is_none_or(|m| *m.parameters() != self.parameters);
         if needs_build {
-            self.log(status::OK, category::SOLVER, &format!("building {} random wheels", self.parameters.ensemble.wheels));
+            self.log(
+                status::OK,
+                category::SOLVER,
+                &format!("building {} random wheels", self.parameters.ensemble.wheels),
+            );
             let started = std::time::Instant::now();
             let model = ContactModel::build(&self.parameters)
                 .map_err(|e| format!("model build failed: {e}{}", self.variable_of(&e)))?;
-            self.log(status::OK, category::SOLVER, &format!("built in {:.3} s", started.elapsed().as_secs_f64()));
+            self.log(
+                status::OK,
+                category::SOLVER,
+                &format!("built in {:.3} s", started.elapsed().as_secs_f64()),
+            );
             self.model = Some(model);
             self.dirty = true;
         }
@@ -317,17 +344,15 @@ impl Instance {
         let loads = self.loads;
         let model = self.model.as_mut().ok_or_else(|| "no model built (internal)".to_string())?;
         let started = std::time::Instant::now();
-        let outputs = model
-            .solve(&loads)
-            .map_err(|e| {
-                format!(
-                    "no balanced state for Fn = {} N/m, Ft = {} N/m, a = {} m: {e}{}",
-                    loads.normal_force,
-                    loads.tangential_force,
-                    loads.set_depth,
-                    variable_of(&self.variables, &e)
-                )
-            })?;
+        let outputs = model.solve(&loads).map_err(|e| {
+            format!(
+                "no balanced state for Fn = {} N/m, Ft = {} N/m, a = {} m: {e}{}",
+                loads.normal_force,
+                loads.tangential_force,
+                loads.set_depth,
+                variable_of(&self.variables, &e)
+            )
+        })?;
         self.log(
             status::OK,
             category::SOLVER,
@@ -373,7 +398,9 @@ impl Instance {
     /// fmi2DoStep: the balanced state for the inputs set before; h only advances time.
     pub fn do_step(&mut self, t: f64, h: f64) -> i32 {
         if !(h.is_finite() && h > 0.0) {
-            return self.fail(&format!("fmi2DoStep: communicationStepSize = {h} (allowed: 0 < value, finite)"));
+            return self.fail(&format!(
+                "fmi2DoStep: communicationStepSize = {h} (allowed: 0 < value, finite)"
+            ));
         }
         let tolerance = 1e-9 * self.time.abs().max(1.0);
         if !t.is_finite() || (t - self.time).abs() > tolerance {
@@ -399,7 +426,10 @@ impl Instance {
             // The balanced state is still valid past stopTime (quasi-static), hence a warning.
             Some(stop) if self.time > stop + 1e-9 * stop.abs().max(1.0) => self.report(
                 status::WARNING,
-                &format!("fmi2DoStep: the step ends at t = {} (allowed: <= stopTime = {stop})", self.time),
+                &format!(
+                    "fmi2DoStep: the step ends at t = {} (allowed: <= stopTime = {stop})",
+                    self.time
+                ),
             ),
             _ => converged,
         }
@@ -443,15 +473,18 @@ impl Instance {
     /// initialisation mode).
     fn get(&mut self, vr: u32, wanted: &str) -> Outcome<Value> {
         let v = self.variable(vr)?.clone();
-        let type_ok = match (v.var_type(), wanted) {
-            (VarType::Real, "Real") | (VarType::Boolean, "Boolean") | (VarType::String, "String") => true,
-            (VarType::Integer | VarType::Enumeration(_), "Integer") => true,
-            _ => false,
-        };
+        let type_ok = matches!(
+            (v.var_type(), wanted),
+            (VarType::Real, "Real")
+                | (VarType::Boolean, "Boolean")
+                | (VarType::String, "String")
+                | (VarType::Integer | VarType::Enumeration(_), "Integer")
+        );
         if !type_ok {
             return error(format!("variable {} (vr {vr}) is not of type {wanted}", v.name));
         }
-        let computed = v.causality() == Causality::Output && !matches!(v.access, Access::ConstantReal(_));
+        let computed =
+            v.causality() == Causality::Output && !matches!(v.access, Access::ConstantReal(_));
         if computed && self.phase == Phase::InitializationMode {
             if let Err(e) = self.ensure_solved() {
                 return error(format!("{} cannot be computed in initialization mode: {e}", v.name));
@@ -509,14 +542,27 @@ impl Instance {
             }
             (Access::ParameterEnumeration { ty, set, .. }, Value::Integer(i)) => {
                 if !set(&mut self.parameters, i) {
-                    let items: Vec<String> = ty.items.iter().map(|(n, x, _)| format!("{x} ({n})")).collect();
-                    return error(format!("{} = {i} is no item of {} (allowed: {})", v.name, ty.name, items.join(", ")));
+                    let items: Vec<String> =
+                        ty.items.iter().map(|(n, x, _)| format!("{x} ({n})")).collect();
+                    return error(format!(
+                        "{} = {i} is no item of {} (allowed: {})",
+                        v.name,
+                        ty.name,
+                        items.join(", ")
+                    ));
                 }
             }
-            (Access::ParameterBoolean { set, .. }, Value::Boolean(b)) => set(&mut self.parameters, b),
-            (Access::ParameterString { set, .. }, Value::String(s)) => set(&mut self.parameters, &s),
+            (Access::ParameterBoolean { set, .. }, Value::Boolean(b)) => {
+                set(&mut self.parameters, b)
+            }
+            (Access::ParameterString { set, .. }, Value::String(s)) => {
+                set(&mut self.parameters, &s)
+            }
             (_, value) => {
-                return error(format!("variable {} (vr {vr}) is not of the type of {value:?}", v.name));
+                return error(format!(
+                    "variable {} (vr {vr}) is not of the type of {value:?}",
+                    v.name
+                ));
             }
         }
         self.dirty = true;
@@ -524,7 +570,13 @@ impl Instance {
     }
 
     /// fmi2GetReal / Integer / Boolean / String: `write` receives each value with its index.
-    pub fn get_values(&mut self, function: &str, wanted: &str, vrs: &[u32], mut write: impl FnMut(usize, Value)) -> i32 {
+    pub fn get_values(
+        &mut self,
+        function: &str,
+        wanted: &str,
+        vrs: &[u32],
+        mut write: impl FnMut(usize, Value),
+    ) -> i32 {
         if wanted == "String" {
             self.strings.clear();
         }
@@ -553,7 +605,11 @@ impl Instance {
 
     /// fmi2SetReal / Integer / Boolean / String. Stops at the first refused value; values set
     /// before it stay set.
-    pub fn set_values(&mut self, function: &str, values: impl IntoIterator<Item = (u32, Value)>) -> i32 {
+    pub fn set_values(
+        &mut self,
+        function: &str,
+        values: impl IntoIterator<Item = (u32, Value)>,
+    ) -> i32 {
         for (vr, value) in values {
             if let Err((s, m)) = self.set(vr, value) {
                 return self.report(s, &format!("{function}: {m}"));
@@ -614,8 +670,14 @@ mod tests {
     fn library_errors_are_traced_to_the_fmu_variable_of_their_field() {
         let vars = model_description::variables();
         let of = |e: Error| variable_of(&vars, &e);
-        assert_eq!(of(Error::out_of_range("normal_force_n_per_m", -1.0, "0 <= value")), " (FMU variable Fn)");
-        assert_eq!(of(Error::out_of_range("wheel_diameter_m", 0.0, "0 < value")), " (FMU variable d_s)");
+        assert_eq!(
+            of(Error::out_of_range("normal_force_n_per_m", -1.0, "0 <= value")),
+            " (FMU variable Fn)"
+        );
+        assert_eq!(
+            of(Error::out_of_range("wheel_diameter_m", 0.0, "0 < value")),
+            " (FMU variable d_s)"
+        );
         let designation = Error::Designation {
             designation: "Q9".into(),
             field: "mesh",

@@ -61,13 +61,16 @@ pub struct SnapshotData {
 /// 64-bit FNV-1a: every step is a bijection of the hash state, so any change of one byte
 /// changes the result.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+    bytes
+        .iter()
+        .fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
 }
 
 impl SnapshotData {
     /// The serialised bytes.
     pub fn serialize(&self) -> Result<Vec<u8>, String> {
-        let payload = serde_json::to_vec(self).map_err(|e| format!("cannot serialise the FMU state: {e}"))?;
+        let payload =
+            serde_json::to_vec(self).map_err(|e| format!("cannot serialise the FMU state: {e}"))?;
         let mut out = Vec::with_capacity(HEADER + payload.len() + TRAILER);
         out.extend_from_slice(MAGIC);
         out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());

@@ -7,9 +7,11 @@ use std::path::PathBuf;
 /// Resolves `file:///dir`, `file://localhost/dir` or `file:/dir` (with percent escapes) to an
 /// existing directory. The error says what is wrong with the URI.
 pub fn resource_directory(uri: &str) -> Result<PathBuf, String> {
-    let rest = uri
-        .strip_prefix("file:")
-        .ok_or_else(|| format!("fmuResourceLocation {uri:?} is not a file URI (allowed: file:///path or file:/path)"))?;
+    let rest = uri.strip_prefix("file:").ok_or_else(|| {
+        format!(
+            "fmuResourceLocation {uri:?} is not a file URI (allowed: file:///path or file:/path)"
+        )
+    })?;
     let path = if let Some(authority_and_path) = rest.strip_prefix("//") {
         // file://host/path: only an empty host or localhost is this machine.
         let slash = authority_and_path.find('/').unwrap_or(authority_and_path.len());
@@ -47,7 +49,9 @@ fn percent_decode(text: &str) -> Result<Vec<u8>, String> {
             let hex = bytes.get(i + 1..i + 3).and_then(|h| std::str::from_utf8(h).ok());
             match hex.and_then(|h| u8::from_str_radix(h, 16).ok()) {
                 Some(b) => out.push(b),
-                None => return Err(format!("invalid percent escape at byte {i} (allowed: %XX, X hex)")),
+                None => {
+                    return Err(format!("invalid percent escape at byte {i} (allowed: %XX, X hex)"))
+                }
             }
             i += 3;
         } else {
@@ -80,7 +84,13 @@ mod tests {
 
     #[test]
     fn malformed_or_foreign_uris_are_refused_with_a_reason() {
-        for uri in ["http://x/y", "file://server/share", "file:relative", "file:///tmp/%zz", "file:///no/such/dir"] {
+        for uri in [
+            "http://x/y",
+            "file://server/share",
+            "file:relative",
+            "file:///tmp/%zz",
+            "file:///no/such/dir",
+        ] {
             let e = resource_directory(uri).expect_err(uri);
             assert!(e.contains("fmuResourceLocation"), "{e}");
         }

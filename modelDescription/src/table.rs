@@ -2,7 +2,9 @@
 //! reaches it through a getter/setter pair; its start value is the getter applied to the
 //! library default.
 
-use grinding_contact::model::{pressure_profile_positions, ContactOutputs, PRESSURE_PROFILE_POINTS};
+use grinding_contact::model::{
+    pressure_profile_positions, ContactOutputs, PRESSURE_PROFILE_POINTS,
+};
 use grinding_contact::parameters::{
     CuttingArcReading, FractureAmplitudeRule, Loads, ModelParameters, SolverKind,
 };
@@ -227,7 +229,9 @@ impl Variable {
         match self.causality() {
             Causality::Parameter => Some(Initial::Exact),
             Causality::Input => None,
-            Causality::Output if matches!(self.access, Access::ConstantReal(_)) => Some(Initial::Exact),
+            Causality::Output if matches!(self.access, Access::ConstantReal(_)) => {
+                Some(Initial::Exact)
+            }
             Causality::Output => Some(Initial::Calculated),
         }
     }
@@ -320,82 +324,192 @@ pub fn variables() -> Vec<Variable> {
     const I32_MAX: f64 = i32::MAX as f64;
     let mut v = vec![
         // Inputs: the loads of the step.
-        Variable::new(1, "Fn", "Loads.normal_force", Input {
-            get: |l| l.normal_force, set: |l, x| l.normal_force = x,
-        }, "specific normal force F_n' (0: no contact)")
-        .unit("N/m", Some("N/mm")).range(NONNEG.0, NONNEG.1),
-        Variable::new(2, "Ft", "Loads.tangential_force", Input {
-            get: |l| l.tangential_force, set: |l, x| l.tangential_force = x,
-        }, "specific tangential force F_t'; mu = Ft / Fn")
-        .unit("N/m", Some("N/mm")).range(NONNEG.0, NONNEG.1),
-        Variable::new(3, "a", "Loads.set_depth", Input {
-            get: |l| l.set_depth, set: |l, x| l.set_depth = x,
-        }, "set depth of cut a; a_e = a - Fn / k_m when useMachineStiffness (Eq. 24)")
-        .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
+        Variable::new(
+            1,
+            "Fn",
+            "Loads.normal_force",
+            Input { get: |l| l.normal_force, set: |l, x| l.normal_force = x },
+            "specific normal force F_n' (0: no contact)",
+        )
+        .unit("N/m", Some("N/mm"))
+        .range(NONNEG.0, NONNEG.1),
+        Variable::new(
+            2,
+            "Ft",
+            "Loads.tangential_force",
+            Input { get: |l| l.tangential_force, set: |l, x| l.tangential_force = x },
+            "specific tangential force F_t'; mu = Ft / Fn",
+        )
+        .unit("N/m", Some("N/mm"))
+        .range(NONNEG.0, NONNEG.1),
+        Variable::new(
+            3,
+            "a",
+            "Loads.set_depth",
+            Input { get: |l| l.set_depth, set: |l, x| l.set_depth = x },
+            "set depth of cut a; a_e = a - Fn / k_m when useMachineStiffness (Eq. 24)",
+        )
+        .unit("m", Some("um"))
+        .range(NONNEG.0, NONNEG.1),
         // Outputs: the balanced state.
-        Variable::new(10, "lc", "ContactOutputs.contact_length", OutputReal(|o| o.contact_length),
-            "contact length l_c, largest distance between grits in contact, ensemble mean")
+        Variable::new(
+            10,
+            "lc",
+            "ContactOutputs.contact_length",
+            OutputReal(|o| o.contact_length),
+            "contact length l_c, largest distance between grits in contact, ensemble mean",
+        )
         .unit("m", Some("mm")),
-        Variable::new(11, "lg", "ContactOutputs.geometric_contact_length",
-            OutputReal(|o| o.geometric_contact_length), "geometric contact length l_g = sqrt(d_s a_e) (Eq. 5)")
+        Variable::new(
+            11,
+            "lg",
+            "ContactOutputs.geometric_contact_length",
+            OutputReal(|o| o.geometric_contact_length),
+            "geometric contact length l_g = sqrt(d_s a_e) (Eq. 5)",
+        )
         .unit("m", Some("mm")),
-        Variable::new(12, "ae", "ContactOutputs.effective_depth", OutputReal(|o| o.effective_depth),
-            "effective depth of cut a_e (Eq. 24)")
+        Variable::new(
+            12,
+            "ae",
+            "ContactOutputs.effective_depth",
+            OutputReal(|o| o.effective_depth),
+            "effective depth of cut a_e (Eq. 24)",
+        )
         .unit("m", Some("um")),
-        Variable::new(13, "deltaMax", "ContactOutputs.peak_penetration", OutputReal(|o| o.peak_penetration),
-            "maximum grit penetration delta_MAX, ensemble mean")
+        Variable::new(
+            13,
+            "deltaMax",
+            "ContactOutputs.peak_penetration",
+            OutputReal(|o| o.peak_penetration),
+            "maximum grit penetration delta_MAX, ensemble mean",
+        )
         .unit("m", Some("um")),
-        Variable::new(14, "deflectionMax", "ContactOutputs.deflection_max", OutputReal(|o| o.deflection_max),
-            "largest displacement of a surface grit from the unloaded, spun state (ensemble mean)")
+        Variable::new(
+            14,
+            "deflectionMax",
+            "ContactOutputs.deflection_max",
+            OutputReal(|o| o.deflection_max),
+            "largest displacement of a surface grit from the unloaded, spun state (ensemble mean)",
+        )
         .unit("m", Some("um")),
-        Variable::new(15, "deflectionMean", "ContactOutputs.deflection_mean", OutputReal(|o| o.deflection_mean),
-            "mean displacement of the grits in contact from the unloaded, spun state")
+        Variable::new(
+            15,
+            "deflectionMean",
+            "ContactOutputs.deflection_mean",
+            OutputReal(|o| o.deflection_mean),
+            "mean displacement of the grits in contact from the unloaded, spun state",
+        )
         .unit("m", Some("um")),
-        Variable::new(16, "Nc", "ContactOutputs.contacts_mean",
+        Variable::new(
+            16,
+            "Nc",
+            "ContactOutputs.contacts_mean",
             OutputInteger(|o| o.contacts_mean.round() as i32),
-            "grits in contact N_c, ensemble mean rounded to the nearest integer"),
-        Variable::new(17, "NcMean", "ContactOutputs.contacts_mean", OutputReal(|o| o.contacts_mean),
-            "grits in contact N_c, ensemble mean"),
-        Variable::new(18, "Gdyn", "ContactOutputs.grain_density", OutputReal(|o| o.grain_density),
-            "dynamic grain density G_dyn = N_c / (l_c b_s) (Eq. 26)")
+            "grits in contact N_c, ensemble mean rounded to the nearest integer",
+        ),
+        Variable::new(
+            17,
+            "NcMean",
+            "ContactOutputs.contacts_mean",
+            OutputReal(|o| o.contacts_mean),
+            "grits in contact N_c, ensemble mean",
+        ),
+        Variable::new(
+            18,
+            "Gdyn",
+            "ContactOutputs.grain_density",
+            OutputReal(|o| o.grain_density),
+            "dynamic grain density G_dyn = N_c / (l_c b_s) (Eq. 26)",
+        )
         .unit("1/m2", Some("1/mm2")),
-        Variable::new(19, "fGritMean", "ContactOutputs.force_mean", OutputReal(|o| o.force_mean),
-            "mean normal force per grit in contact")
+        Variable::new(
+            19,
+            "fGritMean",
+            "ContactOutputs.force_mean",
+            OutputReal(|o| o.force_mean),
+            "mean normal force per grit in contact",
+        )
         .unit("N", None),
-        Variable::new(20, "fGritMax", "ContactOutputs.force_max", OutputReal(|o| o.force_max),
-            "largest normal force on one grit")
+        Variable::new(
+            20,
+            "fGritMax",
+            "ContactOutputs.force_max",
+            OutputReal(|o| o.force_max),
+            "largest normal force on one grit",
+        )
         .unit("N", None),
-        Variable::new(21, "pApparent", "ContactOutputs.apparent_pressure", OutputReal(|o| o.apparent_pressure),
-            "apparent contact pressure F_n' / l_c")
+        Variable::new(
+            21,
+            "pApparent",
+            "ContactOutputs.apparent_pressure",
+            OutputReal(|o| o.apparent_pressure),
+            "apparent contact pressure F_n' / l_c",
+        )
         .unit("Pa", Some("MPa")),
-        Variable::new(22, "contactStiffness", "ContactOutputs.contact_stiffness",
-            OutputReal(|o| o.contact_stiffness), "contact stiffness dF_n' / d(approach) per unit width")
+        Variable::new(
+            22,
+            "contactStiffness",
+            "ContactOutputs.contact_stiffness",
+            OutputReal(|o| o.contact_stiffness),
+            "contact stiffness dF_n' / d(approach) per unit width",
+        )
         .unit("N/m2", Some("N/(mm.um)")),
-        Variable::new(23, "lcStd", "ContactOutputs.contact_length_std", OutputReal(|o| o.contact_length_std),
-            "standard deviation of l_c over the ensemble of random wheels")
+        Variable::new(
+            23,
+            "lcStd",
+            "ContactOutputs.contact_length_std",
+            OutputReal(|o| o.contact_length_std),
+            "standard deviation of l_c over the ensemble of random wheels",
+        )
         .unit("m", Some("mm")),
-        Variable::new(24, "deltaMaxStd", "ContactOutputs.peak_penetration_std",
-            OutputReal(|o| o.peak_penetration_std), "standard deviation of delta_MAX over the ensemble")
+        Variable::new(
+            24,
+            "deltaMaxStd",
+            "ContactOutputs.peak_penetration_std",
+            OutputReal(|o| o.peak_penetration_std),
+            "standard deviation of delta_MAX over the ensemble",
+        )
         .unit("m", Some("um")),
-        Variable::new(25, "forceResidual", "ContactOutputs.residual", OutputReal(|o| o.residual),
-            "relative force residual |F - sum f_n| / F of the worst wheel"),
-        Variable::new(26, "converged", "ContactOutputs.converged", OutputBoolean(|o| o.converged),
-            "whether every wheel of the ensemble reached the tolerance"),
+        Variable::new(
+            25,
+            "forceResidual",
+            "ContactOutputs.residual",
+            OutputReal(|o| o.residual),
+            "relative force residual |F - sum f_n| / F of the worst wheel",
+        ),
+        Variable::new(
+            26,
+            "converged",
+            "ContactOutputs.converged",
+            OutputBoolean(|o| o.converged),
+            "whether every wheel of the ensemble reached the tolerance",
+        ),
     ];
     let z = pressure_profile_positions();
     for i in 0..PRESSURE_PROFILE_POINTS {
         v.push(
-            Variable::new(101 + i as u32, &format!("pressure[{}]", i + 1),
-                &format!("ContactOutputs.pressure_profile[{i}]"), OutputPressure(i),
-                &format!("normal contact pressure at z = pressureZ[{}]", i + 1))
+            Variable::new(
+                101 + i as u32,
+                &format!("pressure[{}]", i + 1),
+                &format!("ContactOutputs.pressure_profile[{i}]"),
+                OutputPressure(i),
+                &format!("normal contact pressure at z = pressureZ[{}]", i + 1),
+            )
             .unit("Pa", Some("MPa")),
         );
     }
     for (i, &zi) in z.iter().enumerate() {
         v.push(
-            Variable::new(201 + i as u32, &format!("pressureZ[{}]", i + 1),
-                &format!("model::pressure_profile_positions()[{i}]"), ConstantReal(zi),
-                &format!("z position of the centre of bin {} of the pressure profile (A at z = 0)", i + 1))
+            Variable::new(
+                201 + i as u32,
+                &format!("pressureZ[{}]", i + 1),
+                &format!("model::pressure_profile_positions()[{i}]"),
+                ConstantReal(zi),
+                &format!(
+                    "z position of the centre of bin {} of the pressure profile (A at z = 0)",
+                    i + 1
+                ),
+            )
             .unit("m", Some("mm")),
         );
     }

@@ -53,11 +53,7 @@ pub const UNITS: &[Unit] = &[
         base: base(0, 1, -1, 0),
         display_units: &[DisplayUnit { name: "m/min", factor: 60.0 }],
     },
-    Unit {
-        name: "N",
-        base: base(1, 1, -2, 0),
-        display_units: &[],
-    },
+    Unit { name: "N", base: base(1, 1, -2, 0), display_units: &[] },
     Unit {
         name: "N/m",
         base: base(1, 0, -2, 0),
@@ -90,21 +86,9 @@ pub const UNITS: &[Unit] = &[
         base: base(1, -3, 0, 0),
         display_units: &[DisplayUnit { name: "g/cm3", factor: 1e-3 }],
     },
-    Unit {
-        name: "1/s",
-        base: base(0, 0, -1, 0),
-        display_units: &[],
-    },
-    Unit {
-        name: "K",
-        base: base(0, 0, 0, 1),
-        display_units: &[],
-    },
-    Unit {
-        name: "s",
-        base: base(0, 0, 1, 0),
-        display_units: &[],
-    },
+    Unit { name: "1/s", base: base(0, 0, -1, 0), display_units: &[] },
+    Unit { name: "K", base: base(0, 0, 0, 1), display_units: &[] },
+    Unit { name: "s", base: base(0, 0, 1, 0), display_units: &[] },
 ];
 
 /// The unit called `name`, if declared.

@@ -7,7 +7,9 @@ use std::io;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 
-use crate::table::{enumerations, variables, Causality, Initial, Value, VarType, Variability, Variable};
+use crate::table::{
+    enumerations, variables, Causality, Initial, Value, VarType, Variability, Variable,
+};
 use crate::units::UNITS;
 
 /// The model identifier (name of the shared library and of the C symbols' prefix-less FMU).
@@ -65,12 +67,14 @@ struct Xml {
 
 impl Xml {
     fn open(&mut self, name: &str, attributes: &[(&str, String)]) -> io::Result<()> {
-        let e = BytesStart::new(name).with_attributes(attributes.iter().map(|(k, v)| (*k, v.as_str())));
+        let e =
+            BytesStart::new(name).with_attributes(attributes.iter().map(|(k, v)| (*k, v.as_str())));
         self.writer.write_event(Event::Start(e))
     }
 
     fn empty(&mut self, name: &str, attributes: &[(&str, String)]) -> io::Result<()> {
-        let e = BytesStart::new(name).with_attributes(attributes.iter().map(|(k, v)| (*k, v.as_str())));
+        let e =
+            BytesStart::new(name).with_attributes(attributes.iter().map(|(k, v)| (*k, v.as_str())));
         self.writer.write_event(Event::Empty(e))
     }
 
@@ -139,10 +143,7 @@ fn write_document(guid: Option<&str>) -> io::Result<String> {
     let vars = variables();
     let mut xml = Xml { writer: Writer::new_with_indent(Vec::new(), b' ', 2) };
     xml.writer.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
-    let mut root = vec![
-        attr("fmiVersion", "2.0"),
-        attr("modelName", MODEL_NAME),
-    ];
+    let mut root = vec![attr("fmiVersion", "2.0"), attr("modelName", MODEL_NAME)];
     if let Some(g) = guid {
         root.push(attr("guid", g));
     }
@@ -182,7 +183,10 @@ fn write_document(guid: Option<&str>) -> io::Result<String> {
         }
         xml.empty("BaseUnit", &b)?;
         for d in u.display_units {
-            xml.empty("DisplayUnit", &[attr("name", d.name), attr("factor", format_real(d.factor))])?;
+            xml.empty(
+                "DisplayUnit",
+                &[attr("name", d.name), attr("factor", format_real(d.factor))],
+            )?;
         }
         xml.close("Unit")?;
     }
@@ -195,7 +199,11 @@ fn write_document(guid: Option<&str>) -> io::Result<String> {
         for (name, value, description) in ty.items {
             xml.empty(
                 "Item",
-                &[attr("name", *name), attr("value", value.to_string()), attr("description", *description)],
+                &[
+                    attr("name", *name),
+                    attr("value", value.to_string()),
+                    attr("description", *description),
+                ],
             )?;
         }
         xml.close("Enumeration")?;
@@ -233,19 +241,22 @@ fn write_document(guid: Option<&str>) -> io::Result<String> {
     xml.open("ModelStructure", &[])?;
     xml.open("Outputs", &[])?;
     for (i, v) in vars.iter().enumerate().filter(|(_, v)| v.causality() == Causality::Output) {
-        let deps = if v.variability() == Variability::Constant { String::new() } else { inputs.join(" ") };
+        let deps =
+            if v.variability() == Variability::Constant { String::new() } else { inputs.join(" ") };
         xml.empty("Unknown", &[attr("index", index(i)), attr("dependencies", deps)])?;
     }
     xml.close("Outputs")?;
     xml.open("InitialUnknowns", &[])?;
-    for (i, _) in vars.iter().enumerate().filter(|(_, v)| v.initial() == Some(Initial::Calculated)) {
+    for (i, _) in vars.iter().enumerate().filter(|(_, v)| v.initial() == Some(Initial::Calculated))
+    {
         xml.empty("Unknown", &[attr("index", index(i))])?;
     }
     xml.close("InitialUnknowns")?;
     xml.close("ModelStructure")?;
     xml.close("fmiModelDescription")?;
 
-    String::from_utf8(xml.writer.into_inner()).map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))
+    String::from_utf8(xml.writer.into_inner())
+        .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))
 }
 
 /// 128-bit FNV-1a hash.
@@ -260,7 +271,14 @@ fn fnv1a128(bytes: &[u8]) -> u128 {
 pub fn guid() -> io::Result<String> {
     let h = fnv1a128(write_document(None)?.as_bytes());
     let hex = format!("{h:032x}");
-    Ok(format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32]))
+    Ok(format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &hex[0..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..32]
+    ))
 }
 
 /// The complete `modelDescription.xml`.
@@ -335,7 +353,8 @@ mod tests {
         assert_ne!(p, defaults);
         let mut l = Loads { normal_force: -1.0, tangential_force: -1.0, set_depth: -1.0 };
         for v in &vars {
-            let (_, attrs) = declared.get(&v.name).unwrap_or_else(|| panic!("{} not written", v.name));
+            let (_, attrs) =
+                declared.get(&v.name).unwrap_or_else(|| panic!("{} not written", v.name));
             let Some(start) = attrs.get("start") else {
                 assert!(v.start().is_none(), "{} has no start", v.name);
                 continue;
@@ -388,7 +407,8 @@ mod tests {
                 assert!(v.start().is_some(), "{} needs a start value", v.name);
             }
             if let Some(u) = v.unit {
-                let unit = crate::units::unit(u).unwrap_or_else(|| panic!("unit {u} of {}", v.name));
+                let unit =
+                    crate::units::unit(u).unwrap_or_else(|| panic!("unit {u} of {}", v.name));
                 if let Some(d) = v.display_unit {
                     assert!(unit.display_units.iter().any(|x| x.name == d), "{d} of {}", v.name);
                 }
@@ -405,7 +425,10 @@ mod tests {
         let xml = model_description_xml().expect("writes");
         assert!(xml.contains(&format!("guid=\"{a}\"")));
         // Another document gives another hash.
-        assert_ne!(fnv1a128(xml.as_bytes()), fnv1a128(write_document(None).expect("writes").as_bytes()));
+        assert_ne!(
+            fnv1a128(xml.as_bytes()),
+            fnv1a128(write_document(None).expect("writes").as_bytes())
+        );
     }
 
     #[test]

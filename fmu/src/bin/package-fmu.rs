@@ -19,7 +19,10 @@ use zip::{CompressionMethod, ZipWriter};
 
 fn repository_root() -> PathBuf {
     // fmu/ sits directly under the repository root.
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
 }
 
 fn library_name() -> String {
@@ -34,7 +37,9 @@ fn find_library() -> Result<PathBuf, String> {
             candidates.push(dir.join(library_name()));
         }
     }
-    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| repository_root().join("target"));
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repository_root().join("target"));
     candidates.push(target.join("release").join(library_name()));
     candidates
         .iter()
@@ -54,7 +59,8 @@ fn type_name(v: &Variable) -> String {
         VarType::Boolean => "Boolean".into(),
         VarType::String => "String".into(),
         VarType::Enumeration(ty) => {
-            let items: Vec<String> = ty.items.iter().map(|(n, x, _)| format!("{x} = {n}")).collect();
+            let items: Vec<String> =
+                ty.items.iter().map(|(n, x, _)| format!("{x} = {n}")).collect();
             format!("Enumeration {} ({})", ty.name, items.join(", "))
         }
     }
@@ -91,7 +97,11 @@ fn documentation(root: &Path) -> String {
          grit penetration and deflection, grits in contact, forces per grit and the pressure profile along z. \
          The step size only advances time. Units are SI; display units follow the paper (mm, um, N/mm, GPa, MPa).</p>\n",
     );
-    for (title, causality) in [("Inputs", Causality::Input), ("Outputs", Causality::Output), ("Parameters", Causality::Parameter)] {
+    for (title, causality) in [
+        ("Inputs", Causality::Input),
+        ("Outputs", Causality::Output),
+        ("Parameters", Causality::Parameter),
+    ] {
         html.push_str(&format!(
             "<h2>{title}</h2>\n<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>unit</th><th>display unit</th>\
              <th>start</th><th>description</th><th>library field</th></tr>\n"
@@ -129,7 +139,9 @@ fn package(out: &Path) -> Result<(), String> {
     }
     let file = File::create(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut zip = ZipWriter::new(file);
-    let options = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated).unix_permissions(0o644);
+    let options = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .unix_permissions(0o644);
     let mut add = |name: &str, bytes: &[u8], mode: u32| -> Result<(), String> {
         zip.start_file(name, options.unix_permissions(mode)).map_err(|e| format!("{name}: {e}"))?;
         zip.write_all(bytes).map_err(|e| format!("{name}: {e}"))
@@ -145,7 +157,10 @@ fn package(out: &Path) -> Result<(), String> {
         .collect();
     csv.sort();
     for path in csv {
-        let name = path.file_name().and_then(|n| n.to_str()).ok_or_else(|| format!("{}: not UTF-8", path.display()))?;
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .ok_or_else(|| format!("{}: not UTF-8", path.display()))?;
         let bytes = fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         add(&format!("resources/{name}"), &bytes, 0o644)?;
     }
