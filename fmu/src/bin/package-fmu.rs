@@ -66,12 +66,19 @@ fn type_name(v: &Variable) -> String {
     }
 }
 
+/// A display value with at most 10 decimals (2.2399999999999998 mm reads 2.24 mm).
+fn pretty(x: f64) -> String {
+    let s = format!("{x:.10}");
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.') } else { &s };
+    s.to_string()
+}
+
 fn start_text(v: &Variable) -> String {
     match v.start() {
         None => String::new(),
         Some(Value::Real(x)) => match (v.unit, v.display_unit) {
             (Some(u), Some(d)) => match model_description::units::to_display(x, u, d) {
-                Some(y) => format!("{x} {u} ({y} {d})"),
+                Some(y) => format!("{x} {u} ({} {d})", pretty(y)),
                 None => format!("{x} {u}"),
             },
             (Some(u), None) => format!("{x} {u}"),
@@ -112,7 +119,7 @@ fn documentation(root: &Path) -> String {
                 escape(&v.name),
                 v.value_reference,
                 escape(&type_name(v)),
-                escape(v.unit.unwrap_or("1")),
+                escape(v.unit.unwrap_or(if v.var_type() == VarType::Real { "1" } else { "" })),
                 escape(v.display_unit.unwrap_or("")),
                 escape(&start_text(v)),
                 escape(&v.description),
