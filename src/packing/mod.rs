@@ -4,18 +4,21 @@
 //!
 //! Algorithm. The final diameters d_i are drawn uniform on [d_g - mu_g, d_g + mu_g] (Eq. 7,
 //! stratified: one draw per 1/N quantile slot, which keeps the size histogram exact, then
-//! shuffled). The
-//! packing box is the region's bounding box grown by `margin` in every non-periodic direction
+//! shuffled). The packing box is the region's bounding box grown by `margin` in every non-periodic direction
 //! (in x it is exactly the region's period when [`Region::periodic_x`] is set), and it is
 //! *triply periodic*: there is no wall, so no layering and no density or fabric bias near the
 //! box faces; the region is then cut out of this homogeneous packing, so all its faces are
-//! free surfaces. N = V_g x (box volume) / E[pi d^3 / 6], centres uniform at random in the box.
+//! free surfaces. (This costs more elements than packing the region grown by `margin` inside a
+//! wall, 1.7x for the wheel slice, but a wall's layering would bias V_g by about 1-2% in a
+//! slice only ~17 grains high.) N = V_g x (box volume) / E[pi d^3 / 6], centres uniform at
+//! random in the box.
 //! Spheres of diameter s d_i repel harmonically when they overlap; the overlap energy is
-//! minimised with FIRE (neighbours from a Verlet list on a cell grid). Starting at a nominal
-//! fraction of 0.55, s grows by 1% per relaxation while the relaxed packing has no overlap,
-//! then follows the mean relative overlap (a linear controller) until the relaxed packing
-//! has a mean relative overlap of `JAMMING_OVERLAP` = 0.5% +- 15%: just above the jamming
-//! point of a frictionless random packing, where the coordination is about 6.
+//! minimised with FIRE (neighbours from a Verlet list on a cell grid). The first relaxation
+//! quenches the random centres at a nominal fraction of 0.70 (over-jammed, which converges
+//! fast); s is then corrected by secant steps on the relaxed mean relative overlap m(s)
+//! until the relaxed packing has m = `JAMMING_OVERLAP` = 0.5% +- 15%: just above the jamming
+//! point of a frictionless random packing (nominal fraction about 0.655), where the
+//! coordination is about 6. Relaxations far from the target stop at a looser force tolerance.
 //! Pairs whose gap is below tol (R_i + R_j) in this dense state (overlapping ones included) are
 //! bonded, except pairs across a period. Elements whose centre lies in the region are kept;
 //! final radius = d_i / 2 = dense radius x r, r = 1/s (Eq. 11: r = d_g / d_DE with d_g the mean
@@ -121,9 +124,16 @@ pub struct Packing {
 }
 
 fn validate(request: &SinteringRequest) -> Result<()> {
-    let GrainSizes { mean_diameter: d, half_range: mu } = request.sizes;
+    let GrainSizes {
+        mean_diameter: d,
+        half_range: mu,
+    } = request.sizes;
     if !(d.is_finite() && d > 0.0) {
-        return Err(Error::out_of_range("grain_mean_diameter_m", d, "0 < value < inf"));
+        return Err(Error::out_of_range(
+            "grain_mean_diameter_m",
+            d,
+            "0 < value < inf",
+        ));
     }
     if !(mu.is_finite() && mu >= 0.0 && mu < d) {
         return Err(Error::out_of_range(
@@ -141,11 +151,19 @@ fn validate(request: &SinteringRequest) -> Result<()> {
         ));
     }
     if !(request.margin.is_finite() && request.margin >= 0.0) {
-        return Err(Error::out_of_range("margin_m", request.margin, "0 <= value < inf"));
+        return Err(Error::out_of_range(
+            "margin_m",
+            request.margin,
+            "0 <= value < inf",
+        ));
     }
     let tol = request.bond_tolerance;
     if !(tol.is_finite() && (0.0..=0.2).contains(&tol)) {
-        return Err(Error::out_of_range("bond_tolerance", tol, "0 <= value <= 0.2"));
+        return Err(Error::out_of_range(
+            "bond_tolerance",
+            tol,
+            "0 <= value <= 0.2",
+        ));
     }
     let volume = request.region.volume();
     let grain = request.sizes.mean_grain_volume();
@@ -169,7 +187,11 @@ fn packing_box(request: &SinteringRequest) -> Result<(Vector3<f64>, Vector3<f64>
     }
     if let Some(period) = request.region.periodic_x() {
         if !(period.is_finite() && period > 0.0) {
-            return Err(Error::out_of_range("periodic_x_m", period, "0 < value < inf"));
+            return Err(Error::out_of_range(
+                "periodic_x_m",
+                period,
+                "0 < value < inf",
+            ));
         }
         let centre = centre_x;
         lo.x = centre - 0.5 * period;
@@ -205,7 +227,11 @@ pub fn sinter(request: &SinteringRequest) -> Result<Packing> {
     let box_volume = len.x * len.y * len.z;
     let n = (request.volume_fraction * box_volume / sizes.mean_grain_volume()).round() as usize;
     if n > u32::MAX as usize / 2 {
-        return Err(Error::out_of_range("element_count", n as f64, "value < 2^31"));
+        return Err(Error::out_of_range(
+            "element_count",
+            n as f64,
+            "value < 2^31",
+        ));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(request.seed);
     // Stratified uniform diameters (positions are independent, so their order is irrelevant).
@@ -221,15 +247,14 @@ pub fn sinter(request: &SinteringRequest) -> Result<Packing> {
         .collect();
     // Memory order along the space (cells of 2 mean diameters, z slowest) keeps the pair loop
     // cache-friendly; the order is deterministic.
-    let cell_key = |p: &[f64; 3]| -> [u64; 3] { [p[2] as u64 / 2, p[1] as u64 / 2, p[0] as u64 / 2] };
+    let cell_key =
+        |p: &[f64; 3]| -> [u64; 3] { [p[2] as u64 / 2, p[1] as u64 / 2, p[0] as u64 / 2] };
     positions.sort_by(|a, b| cell_key(a).cmp(&cell_key(b)).then(a[2].total_cmp(&b[2])));
     let base_radius: Vec<f64> = diameters.iter().map(|d| 0.5 * d / unit).collect();
     let mut spheres = SoftSpheres::new(positions, base_radius, box_len);
 
-    let solid_fraction = diameters.iter().map(|d| d * d * d).sum::<f64>()
-        * std::f64::consts::PI
-        / 6.0
-        / box_volume;
+    let solid_fraction =
+        diameters.iter().map(|d| d * d * d).sum::<f64>() * std::f64::consts::PI / 6.0 / box_volume;
     let mut scale = (START_FRACTION / solid_fraction).cbrt();
     let mut jammed = false;
     // Last relaxed (s, mean overlap) with overlaps, for a secant step on m(s).
@@ -237,18 +262,16 @@ pub fn sinter(request: &SinteringRequest) -> Result<Packing> {
     let mut previous_overlap: Option<f64> = None;
     for _ in 0..MAX_CYCLES {
         // Relaxations far from the target overlap only need to get near their minimum.
-        let distance = previous_overlap.map_or(f64::INFINITY, |m| (m / JAMMING_OVERLAP - 1.0).abs());
+        let distance =
+            previous_overlap.map_or(f64::INFINITY, |m| (m / JAMMING_OVERLAP - 1.0).abs());
         let tolerance = FORCE_TOLERANCE * (10.0 * distance).clamp(1.0, QUENCH_TOLERANCE_FACTOR);
         let relaxed = spheres.relax(scale, tolerance, MAX_RELAX_STEPS);
         let m = relaxed.mean_overlap;
-        if std::env::var_os("PACKING_TRACE").is_some() {
-            eprintln!(
-                "s {scale:.5} steps {} conv {} m {m:.5} contacts {} rebuilds {}",
-                relaxed.steps, relaxed.converged, relaxed.contacts, spheres.rebuilds
-            );
-        }
         previous_overlap = Some(m);
-        if tolerance <= FORCE_TOLERANCE && relaxed.converged && (m - JAMMING_OVERLAP).abs() <= OVERLAP_TOLERANCE * JAMMING_OVERLAP {
+        if tolerance <= FORCE_TOLERANCE
+            && relaxed.converged
+            && (m - JAMMING_OVERLAP).abs() <= OVERLAP_TOLERANCE * JAMMING_OVERLAP
+        {
             jammed = true;
             break;
         }
@@ -284,7 +307,10 @@ pub fn sinter(request: &SinteringRequest) -> Result<Packing> {
         .iter()
         .map(|u| lo + Vector3::new(u[0], u[1], u[2]) * unit)
         .collect();
-    let keep: Vec<bool> = world.iter().map(|p| request.region.signed_distance(p) <= 0.0).collect();
+    let keep: Vec<bool> = world
+        .iter()
+        .map(|p| request.region.signed_distance(p) <= 0.0)
+        .collect();
     let mut order: Vec<usize> = (0..n).filter(|&i| keep[i]).collect();
     order.sort_by(|&a, &b| {
         let (p, q) = (&world[a], &world[b]);
@@ -307,7 +333,7 @@ pub fn sinter(request: &SinteringRequest) -> Result<Packing> {
             let (ui, uj) = (wrapped[i as usize], wrapped[j as usize]);
             // A pair whose direct separation is not the minimum image lies across a period.
             let across = (0..3).any(|k| (uj[k] - ui[k]).abs() > 0.5 * box_len[k]);
-            (!across).then(|| if a < b { [a, b] } else { [b, a] })
+            (!across).then_some(if a < b { [a, b] } else { [b, a] })
         })
         .collect();
     bonds.sort_unstable();

@@ -17,8 +17,6 @@ const F_ALPHA: f64 = 0.99;
 /// Result of one relaxation.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Relaxation {
-    /// FIRE steps taken.
-    pub steps: usize,
     /// Whether the rms force fell below the tolerance.
     pub converged: bool,
     /// Mean over overlapping pairs of overlap / (a_i + a_j).
@@ -45,8 +43,6 @@ pub(super) struct SoftSpheres {
     pos_at_build: Vec<[f64; 3]>,
     scale_at_build: f64,
     list_valid: bool,
-    /// Number of Verlet-list builds so far (diagnostics).
-    pub rebuilds: usize,
     cell_start: Vec<u32>,
     cell_items: Vec<u32>,
     cell_of: Vec<u32>,
@@ -92,7 +88,6 @@ impl SoftSpheres {
             pairs: Vec::new(),
             scale_at_build: 0.0,
             list_valid: false,
-            rebuilds: 0,
             cell_start: Vec::new(),
             cell_items: Vec::new(),
             cell_of: Vec::new(),
@@ -102,7 +97,11 @@ impl SoftSpheres {
     /// Centres wrapped into [0, L) per axis.
     pub fn wrapped(&self, i: usize) -> [f64; 3] {
         let p = self.pos[i];
-        [wrap(p[0], self.box_len[0]), wrap(p[1], self.box_len[1]), wrap(p[2], self.box_len[2])]
+        [
+            wrap(p[0], self.box_len[0]),
+            wrap(p[1], self.box_len[1]),
+            wrap(p[2], self.box_len[2]),
+        ]
     }
 
     /// Fills `out` with the pairs (each once, grouped by first index in increasing order) whose
@@ -190,7 +189,10 @@ impl SoftSpheres {
             let pi = self.pos[i];
             let ri = self.base_radius[i];
             for &(cell, need_greater) in &cells[..n_cells_around] {
-                let (a, b) = (self.cell_start[cell] as usize, self.cell_start[cell + 1] as usize);
+                let (a, b) = (
+                    self.cell_start[cell] as usize,
+                    self.cell_start[cell + 1] as usize,
+                );
                 for &j in &self.cell_items[a..b] {
                     let pj = self.pos[j as usize];
                     let d: [f64; 3] =
@@ -208,13 +210,17 @@ impl SoftSpheres {
 
     fn ensure_list(&mut self, scale: f64) {
         if self.list_valid {
-            let mut max_disp2 = 0.0_f64;
+            // Two centres approach by at most the sum of the two largest displacements.
+            let (mut first, mut second) = (0.0_f64, 0.0_f64);
             for (p, q) in self.pos.iter().zip(&self.pos_at_build) {
                 let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
-                max_disp2 = max_disp2.max(d2);
+                if d2 > second {
+                    second = d2.min(first);
+                    first = d2.max(first);
+                }
             }
             let growth = 2.0 * (scale - self.scale_at_build).max(0.0) * self.max_base_radius;
-            if 2.0 * max_disp2.sqrt() + growth < SKIN {
+            if first.sqrt() + second.sqrt() + growth < SKIN {
                 return;
             }
         }
@@ -235,22 +241,22 @@ impl SoftSpheres {
         self.pos_at_build.copy_from_slice(&self.pos);
         self.scale_at_build = scale;
         self.list_valid = true;
-        self.rebuilds += 1;
     }
 
-    /// Harmonic repulsive forces at scale s; returns (sum of relative overlaps, contacts).
-    fn compute_forces(&mut self, scale: f64) -> (f64, usize) {
+    /// Harmonic repulsive forces at scale s.
+    fn compute_forces(&mut self, scale: f64) {
         for f in &mut self.force {
             *f = [0.0; 3];
         }
-        let mut sum_rel = 0.0;
-        let mut contacts = 0;
         for i in 0..self.pos.len() {
             let pi = self.pos[i];
             let ri = scale * self.base_radius[i];
             // The force on i is summed in registers: no store-load chain through memory.
             let mut fi = [0.0; 3];
-            let (a, b) = (self.partner_start[i] as usize, self.partner_start[i + 1] as usize);
+            let (a, b) = (
+                self.partner_start[i] as usize,
+                self.partner_start[i + 1] as usize,
+            );
             for &j in &self.partners[a..b] {
                 let j = j as usize;
                 let pj = self.pos[j];
@@ -262,8 +268,6 @@ impl SoftSpheres {
                 // contact would be mispredicted half the time; non-touching pairs add zeros.
                 let r = r2.sqrt().max(1e-12);
                 let overlap = (sum - r).max(0.0);
-                sum_rel += overlap / sum;
-                contacts += usize::from(overlap > 0.0);
                 let k = overlap / r;
                 for c in 0..3 {
                     let f = k * d[c];
@@ -271,11 +275,41 @@ impl SoftSpheres {
                     self.force[j][c] += f;
                 }
             }
-            for c in 0..3 {
-                self.force[i][c] += fi[c];
+            for (f, g) in self.force[i].iter_mut().zip(fi) {
+                *f += g;
             }
         }
-        (sum_rel, contacts)
+    }
+
+    /// (Mean of overlap / (a_i + a_j) over touching pairs, number of touching pairs) at scale s.
+    fn overlap_statistics(&self, scale: f64) -> (f64, usize) {
+        let (mut sum_rel, mut contacts) = (0.0, 0usize);
+        for i in 0..self.pos.len() {
+            let pi = self.pos[i];
+            let (a, b) = (
+                self.partner_start[i] as usize,
+                self.partner_start[i + 1] as usize,
+            );
+            for &j in &self.partners[a..b] {
+                let pj = self.pos[j as usize];
+                let d: [f64; 3] =
+                    std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
+                let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let sum = scale * (self.base_radius[i] + self.base_radius[j as usize]);
+                if r < sum {
+                    sum_rel += (sum - r) / sum;
+                    contacts += 1;
+                }
+            }
+        }
+        (
+            if contacts > 0 {
+                sum_rel / contacts as f64
+            } else {
+                0.0
+            },
+            contacts,
+        )
     }
 
     /// FIRE minimisation of the overlap energy at scale s, until the rms force is below
@@ -289,7 +323,7 @@ impl SoftSpheres {
         let mut steps = 0;
         loop {
             self.ensure_list(scale);
-            let (sum_rel, contacts) = self.compute_forces(scale);
+            self.compute_forces(scale);
             let (mut f2, mut v2, mut power) = (0.0, 0.0, 0.0);
             for (f, v) in self.force.iter().zip(&self.vel) {
                 for a in 0..3 {
@@ -300,11 +334,19 @@ impl SoftSpheres {
             }
             let converged = (f2 / n).sqrt() < force_tol;
             if converged || steps >= max_steps {
-                let mean_overlap = if contacts > 0 { sum_rel / contacts as f64 } else { 0.0 };
-                return Relaxation { steps, converged, mean_overlap, contacts };
+                let (mean_overlap, contacts) = self.overlap_statistics(scale);
+                return Relaxation {
+                    converged,
+                    mean_overlap,
+                    contacts,
+                };
             }
             if power > 0.0 {
-                let mix = if f2 > 0.0 { alpha * (v2 / f2).sqrt() } else { 0.0 };
+                let mix = if f2 > 0.0 {
+                    alpha * (v2 / f2).sqrt()
+                } else {
+                    0.0
+                };
                 for (v, f) in self.vel.iter_mut().zip(&self.force) {
                     for a in 0..3 {
                         v[a] = (1.0 - alpha) * v[a] + mix * f[a];

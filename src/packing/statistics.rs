@@ -123,7 +123,8 @@ impl PackingReport {
         let sub = sub_region_volume_fractions(&packing.positions, &packing.radii, region);
         let mean_sub = sub.iter().sum::<f64>() / 8.0;
         let sub_region_spread = if mean_sub > 0.0 {
-            sub.iter().fold(0.0_f64, |m, v| m.max((v / mean_sub - 1.0).abs()))
+            sub.iter()
+                .fold(0.0_f64, |m, v| m.max((v / mean_sub - 1.0).abs()))
         } else {
             0.0
         };
