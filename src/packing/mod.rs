@@ -57,9 +57,9 @@ const START_FRACTION: f64 = 0.70;
 /// Relative tolerance on the jamming overlap.
 const OVERLAP_TOLERANCE: f64 = 0.15;
 /// Rms force below which a relaxation is converged [mean diameters, unit stiffness].
-const FORCE_TOLERANCE: f64 = 0.02 * JAMMING_OVERLAP;
+const FORCE_TOLERANCE: f64 = 0.05 * JAMMING_OVERLAP;
 /// Rms force tolerance of the first quench, relative to [`FORCE_TOLERANCE`].
-const QUENCH_TOLERANCE_FACTOR: f64 = 10.0;
+const QUENCH_TOLERANCE_FACTOR: f64 = 4.0;
 /// FIRE steps per relaxation at most.
 const MAX_RELAX_STEPS: usize = 4000;
 /// Growth/relaxation cycles at most.
