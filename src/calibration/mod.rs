@@ -361,3 +361,42 @@ fn run_specimen(settings: &CalibrationSettings, n: usize, k: usize, total: usize
         results,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small_run() -> CalibrationSettings<'static> {
+        CalibrationSettings {
+            sizes: vec![500],
+            table_sizes: vec![500],
+            specimens_per_size: 2,
+            poisson_ratios: vec![0.2, 0.25],
+            ..CalibrationSettings::default()
+        }
+    }
+
+    fn run_with_threads(threads: usize) -> CalibrationReport {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
+        let mut report = pool.install(|| calibrate(&small_run())).expect("calibration runs");
+        report.seconds = 0.0;
+        report
+    }
+
+    #[test]
+    fn calibration_is_bit_identical_for_any_thread_count() {
+        assert_eq!(run_with_threads(1), run_with_threads(2));
+    }
+
+    #[test]
+    fn calibrated_row_hits_the_target_poisson_ratio_on_average() {
+        let report = run_with_threads(2);
+        for c in &report.calibrations {
+            let size = &c.sizes[0];
+            // The row's r_mu is where the mean curve crosses nu_s; each specimen's own
+            // interpolated nu there averages to the same value.
+            assert!((size.poisson_ratio_mean - c.poisson_ratio).abs() < 1e-3, "{size:?}");
+            assert!((c.row.modulus_ratio * size.modulus_ratio_mean - 1.0).abs() < 0.01, "{:?}", c.row);
+        }
+    }
+}

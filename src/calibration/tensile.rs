@@ -344,3 +344,49 @@ fn six(values: &[f64], offset: usize) -> &[f64; 6] {
     // Exactly 6 entries: the conversion cannot fail.
     values[offset..offset + 6].try_into().expect("6 entries")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small_specimen() -> Specimen {
+        build_specimen(&SpecimenSettings { elements: 600, seed: 11, ..SpecimenSettings::default() })
+            .expect("specimen sinters")
+    }
+
+    #[test]
+    fn preconditioned_sweep_gives_the_direct_tensile_answer() {
+        let specimen = small_specimen();
+        let reference = BeamMaterial { young_modulus: 100e9, poisson_ratio: 0.2 };
+        let rig = TensileRig::new(&specimen, 0.63, reference).expect("mounts");
+        for (r, nu) in [(0.4, 0.15), (1.0, 0.25)] {
+            let material = BeamMaterial { young_modulus: 30e9, poisson_ratio: nu };
+            let swept = rig.test(r, material).expect("converges");
+            let direct = tensile_test(&specimen, r, material).expect("solves");
+            assert!((swept.young_modulus / direct.young_modulus - 1.0).abs() < 1e-9);
+            assert!((swept.poisson_ratio - direct.poisson_ratio).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn thicker_beams_make_a_stiffer_specimen_with_a_smaller_poisson_ratio() {
+        let specimen = small_specimen();
+        let material = BeamMaterial { young_modulus: 100e9, poisson_ratio: 0.2 };
+        let thin = tensile_test(&specimen, 0.4, material).expect("solves");
+        let thick = tensile_test(&specimen, 0.8, material).expect("solves");
+        assert!(thick.young_modulus > 2.0 * thin.young_modulus);
+        assert!(thick.poisson_ratio < thin.poisson_ratio);
+        assert!(thin.poisson_ratio > 0.0 && thin.poisson_ratio < 0.5);
+        assert!(thin.elements > 500 && thin.measured_elements > 100);
+    }
+
+    #[test]
+    fn macroscopic_modulus_is_proportional_to_the_beam_modulus() {
+        let specimen = small_specimen();
+        let soft = tensile_test(&specimen, 0.6, BeamMaterial { young_modulus: 1e9, poisson_ratio: 0.2 });
+        let stiff = tensile_test(&specimen, 0.6, BeamMaterial { young_modulus: 7e9, poisson_ratio: 0.2 });
+        let (soft, stiff) = (soft.expect("solves"), stiff.expect("solves"));
+        assert!((stiff.young_modulus / soft.young_modulus / 7.0 - 1.0).abs() < 1e-9);
+        assert!((stiff.poisson_ratio - soft.poisson_ratio).abs() < 1e-9);
+    }
+}
