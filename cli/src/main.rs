@@ -36,12 +36,17 @@ enum Command {
         #[arg(long)]
         json: Option<PathBuf>,
     },
-    /// Run the tensile-test calibration of the beam micro-parameters.
+    /// Run the tensile-test calibration of the beam micro-parameters: one volume fraction,
+    /// or (with --write) every row of the shipped table's grid.
     Calibrate {
-        /// Write the report as JSON.
+        /// Volume fraction V_g to calibrate (without --write).
+        #[arg(long, default_value_t = 0.48)]
+        volume_fraction: f64,
+        /// Write the reports as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
-        /// Write the regenerated calibration table (CSV) here, e.g. data/calibration.csv.
+        /// Regenerate the whole table (every V_g and nu_s of the shipped grid) into this CSV,
+        /// e.g. data/calibration.csv.
         #[arg(long)]
         write: Option<PathBuf>,
     },
@@ -158,16 +163,32 @@ fn run(command: Command) -> Result<(), String> {
                 write_json(&path, &wheel.report)?;
             }
         }
-        Command::Calibrate { json, write } => {
-            let settings = calibration::CalibrationSettings::default();
-            let report = calibration::calibrate(&settings).map_err(|e| e.to_string())?;
-            println!("{}", calibration::format_report(&report));
+        Command::Calibrate { volume_fraction, json, write } => {
+            let shipped = calibration::shipped_table().map_err(|e| e.to_string())?;
+            let (fractions, poisson_ratios) = match write {
+                Some(_) => (shipped.volume_fractions().to_vec(), shipped.poisson_ratios().to_vec()),
+                None => (vec![volume_fraction], vec![ModelParameters::default().wheel.poisson_ratio]),
+            };
+            let progress = |line: &str| eprintln!("  {line}");
+            let mut reports = Vec::new();
+            let mut rows = Vec::new();
+            for v_g in fractions {
+                let settings = calibration::CalibrationSettings {
+                    volume_fraction: v_g,
+                    poisson_ratios: poisson_ratios.clone(),
+                    progress: Some(&progress),
+                    ..Default::default()
+                };
+                let report = calibration::calibrate(&settings).map_err(|e| e.to_string())?;
+                print_calibration(&report);
+                rows.extend(report.rows());
+                reports.push(report);
+            }
             if let Some(path) = json {
-                write_json(&path, &report)?;
+                write_json(&path, &reports)?;
             }
             if let Some(path) = write {
-                std::fs::write(&path, calibration::table_csv(&report.rows))
-                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                calibration::write_table(&path, &rows).map_err(|e| e.to_string())?;
                 println!("wrote {}", path.display());
             }
         }
@@ -278,6 +299,26 @@ fn rows_from_outputs(path: &PathBuf, wheels: u32) -> Result<Vec<CaseRow>, String
         }
     }
     Ok(rows)
+}
+
+fn print_calibration(r: &calibration::CalibrationReport) {
+    println!(
+        "V_g {:.3}: mean coordination {:.2}, shrink factor {:.4}, {:.0} s",
+        r.volume_fraction, r.mean_coordination, r.mean_shrink_factor, r.seconds
+    );
+    for c in &r.calibrations {
+        println!(
+            "  nu_s {:.3}: r_mu {:.4}, E_mu/E_s {:.3} (std {:.3}, from {} specimens of {})",
+            c.poisson_ratio, c.row.beam_radius_ratio, c.row.modulus_ratio, c.row.modulus_ratio_std, c.row.specimens, c.row.elements
+        );
+        println!("    {:>8} {:>9} {:>10} {:>8} {:>8} {:>8}", "size", "elements", "E/E_mu", "std", "nu", "std");
+        for s in &c.sizes {
+            println!(
+                "    {:>8} {:>9.0} {:>10.5} {:>8.5} {:>8.4} {:>8.4}",
+                s.n_elements, s.mean_elements, s.modulus_ratio_mean, s.modulus_ratio_std, s.poisson_ratio_mean, s.poisson_ratio_std
+            );
+        }
+    }
 }
 
 fn print_body_report(r: &BodyReport, paper_elements: Option<f64>) {
