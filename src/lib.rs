@@ -6,15 +6,16 @@
 //! [`packing`] (numerical sintering, bonding, shrink), [`body`] (elements and beams),
 //! [`calibration`] (beam micro-parameters), [`dressing`] (surface topography),
 //! [`contact`] (grit-workpiece law and detection), [`solvers`] (static and explicit
-//! equilibrium), [`model`] (one wheel through the stages), [`ensemble`] (random wheels),
-//! [`validation`] (the paper's cases). SI units throughout; conversions live in [`units`].
+//! equilibrium), [`wheel_model`] (one wheel through the stages), [`model`] (the ensemble of
+//! random wheels: the entry point of the CLI and the FMU), [`validation`] (the paper's
+//! cases), [`report`] and [`baselines`] (the validation table). SI units throughout;
+//! conversions live in [`units`].
 
 pub mod baselines;
 pub mod body;
 pub mod calibration;
 pub mod contact;
 pub mod dressing;
-pub mod ensemble;
 pub mod error;
 pub mod geometry;
 pub mod model;

@@ -287,6 +287,26 @@ impl WheelModel {
         })
     }
 
+    /// Figures of the factorised stiffness (sizes, memory, times).
+    pub fn solver_statistics(&self) -> &crate::solvers::FactorStatistics {
+        self.solver.statistics()
+    }
+
+    /// The centrifugal load, 6 per element [N, N m].
+    pub fn centrifugal_load(&self) -> &[f64] {
+        &self.centrifugal
+    }
+
+    /// Forgets the compliance columns computed so far (for timing a cold solve).
+    pub fn clear_columns(&mut self) {
+        self.columns.iter_mut().for_each(|c| *c = None);
+    }
+
+    /// Number of compliance columns computed so far.
+    pub fn columns_computed(&self) -> usize {
+        self.columns.iter().filter(|c| c.is_some()).count()
+    }
+
     /// The contact settings of `loads` for this wheel (Eqs. 18, 19, 24, 27).
     pub fn contact_settings(&self, parameters: &ModelParameters, loads: &Loads) -> Result<ContactSettings> {
         let c = &parameters.contact;

@@ -13,6 +13,7 @@ use grinding_contact::wheel_model::{BodyReport, WheelModel};
 use grinding_contact::{calibration, Error};
 use indicatif::{ProgressBar, ProgressStyle};
 
+mod bench;
 mod plots;
 mod vtk;
 
@@ -97,6 +98,18 @@ enum Command {
         #[arg(long)]
         explicit: bool,
         /// Write the outputs as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+    /// Print the speed and memory figures of one wheel (docs/BENCHMARKS.md).
+    Bench {
+        /// The validation case whose wheel and loads are measured.
+        #[arg(long, default_value = "A46I8V-M-10")]
+        case: String,
+        /// Also time one equilibrium with the explicit solver (slow).
+        #[arg(long)]
+        explicit: bool,
+        /// Write the figures as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
     },
@@ -252,6 +265,13 @@ fn run(command: Command) -> Result<(), String> {
             println!("build {built:.2} s, solve {solved:.3} s");
             if let Some(path) = json {
                 write_json(&path, &outputs)?;
+            }
+        }
+        Command::Bench { case, explicit, json } => {
+            let figures = bench::bench_wheel(&case, explicit)?;
+            bench::print(&figures);
+            if let Some(path) = json {
+                write_json(&path, &figures)?;
             }
         }
         Command::Validate { wheels, from, json, plots: plot_dir } => {
