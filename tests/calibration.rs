@@ -24,7 +24,12 @@ fn table_seeds() -> Vec<u64> {
     seeds
 }
 
-/// Sinters one specimen of `elements` elements with the wheel's V_g, d_g and mu_g, applies the
+/// Size of the check specimens. The table averages specimens of 5,000 and 10,000 elements
+/// and E_macro / E_mu still grows with size (a surface layer about 0.4 d_g thick is softer:
+/// E ~ E_inf (1 - 0.8 d_g / R)); 7,000 elements is the radius at which that mean applies.
+const TEST_ELEMENTS: usize = 7000;
+
+/// Sinters one specimen of [`TEST_ELEMENTS`] elements with the wheel's V_g, d_g and mu_g, applies the
 /// shipped calibration and returns (E_macro, nu_macro).
 fn calibrated_tensile_test(
     volume_fraction: f64,
@@ -40,7 +45,7 @@ fn calibrated_tensile_test(
         volume_fraction,
         mean_diameter,
         half_range,
-        elements: 5000,
+        elements: TEST_ELEMENTS,
         seed,
         ..SpecimenSettings::default()
     })

@@ -91,6 +91,24 @@ impl Default for CalibrationSettings<'_> {
     }
 }
 
+impl CalibrationSettings<'_> {
+    /// The settings that made the shipped table's rows at one V_g: every nu_s of
+    /// [`TABLE_POISSON_RATIOS`], the other fields at their defaults.
+    pub fn for_table(volume_fraction: f64) -> Self {
+        Self { volume_fraction, poisson_ratios: TABLE_POISSON_RATIOS.to_vec(), ..Self::default() }
+    }
+}
+
+/// Runs [`calibrate`] at each volume fraction with `base`'s other settings, in order (what
+/// regenerates `data/calibration.csv`: `calibrate_grid(&CalibrationSettings::for_table(0.0),
+/// &TABLE_VOLUME_FRACTIONS)`, then [`write_table`] of the reports' rows).
+pub fn calibrate_grid(base: &CalibrationSettings, volume_fractions: &[f64]) -> Result<Vec<CalibrationReport>> {
+    volume_fractions
+        .iter()
+        .map(|&volume_fraction| calibrate(&CalibrationSettings { volume_fraction, ..base.clone() }))
+        .collect()
+}
+
 /// Mean grain diameter of the calibration specimens [m]; E_macro / E_mu does not depend on it.
 pub const SPECIMEN_MEAN_DIAMETER: f64 = 0.3e-3;
 /// E_mu of the calibration specimens [Pa]; E_macro is proportional to it.
