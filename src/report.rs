@@ -126,9 +126,13 @@ pub fn case_inputs(case: &ValidationCase, wheels: u32) -> Result<(ModelParameter
 /// Runs every case through the library: one model per wheel and dressing, its depths of cut
 /// solved in order. `progress` is told each case as it finishes.
 pub fn run_validation(wheels: u32, progress: &dyn Fn(&str)) -> Result<Vec<CaseRow>> {
-    let cases = validation::validation_cases()?;
+    run_cases(&validation::validation_cases()?, wheels, progress)
+}
+
+/// Runs `cases` as [`run_validation`] does.
+pub fn run_cases(cases: &[ValidationCase], wheels: u32, progress: &dyn Fn(&str)) -> Result<Vec<CaseRow>> {
     let mut rows = Vec::new();
-    for group in case_groups(&cases) {
+    for group in case_groups(cases) {
         let (parameters, _) = case_inputs(&group[0], wheels)?;
         let mut model = ContactModel::build(&parameters)?;
         for case in &group {
