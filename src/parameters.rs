@@ -190,12 +190,14 @@ impl Default for ProcessParameters {
     }
 }
 
-/// Which grits take part on the A-B side (MODEL.md section 6).
+/// Which grits take part on the A-B side (MODEL.md section 6; docs/MODEL.md section 6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum CuttingArcReading {
-    /// Grits whose peak lies within a_e of the tip of the deepest grit (adopted).
+    /// Grits whose peak lies within a_e of the tip of the deepest grit.
     DeepestTip,
-    /// Grits whose peak lies within a_e of the workpiece face.
+    /// Grits whose peak lies within a_e of the workpiece face: the uncut layer a_e thick
+    /// lies on the block's face (the paper: "a distance of the depth of cut a_e from the
+    /// workpiece DE surface"). Adopted.
     WorkpieceFace,
 }
 
@@ -212,7 +214,7 @@ pub struct ContactParameters {
     pub yield_stress: Option<f64>,
     /// Johnson-Cook state, used when `yield_stress` is `None`.
     pub johnson_cook: JohnsonCookState,
-    /// Which grits take part on the A-B side. Default [`CuttingArcReading::DeepestTip`].
+    /// Which grits take part on the A-B side. Default [`CuttingArcReading::WorkpieceFace`].
     pub cutting_arc: CuttingArcReading,
     /// Damping coefficient c of the contact (Eq. 22, made dimensionally sound as
     /// 2 c sqrt(k_c M_iw)); explicit solver only, it does not change the equilibrium [-].
@@ -227,7 +229,7 @@ impl Default for ContactParameters {
             sharpness_std: 0.0,
             yield_stress: Some(810e6),
             johnson_cook: JohnsonCookState::default(),
-            cutting_arc: CuttingArcReading::DeepestTip,
+            cutting_arc: CuttingArcReading::WorkpieceFace,
             damping: 0.5,
         }
     }
