@@ -117,13 +117,21 @@ def python_value(x):
 
 def simulate(fmu, cases):
     """One simulate_fmu through `cases` (case values with equal parameters); returns
-    {case name: {FMU output name: value}} and the warnings of the run."""
+    {case name: {FMU output name: value}}, the warnings of the run and the FMU's log
+    messages ("STATUS: message")."""
     names = list(cases[0]["outputs"]) + list(cases[0]["integer_outputs"])
     start_values = dict(cases[0]["parameters"])
     start_values.update(cases[0]["inputs"])
     n = len(cases)
+    log = []
+
+    def logger(component, instance_name, status, category, message):
+        label = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"][status]
+        log.append(f"{label}: {message.decode('utf-8', 'replace')}")
+
     result = simulate_fmu(str(fmu), start_time=0.0, stop_time=float(n), output_interval=1.0,
-                          input=input_table(cases), start_values=start_values, output=names)
+                          input=input_table(cases), start_values=start_values, output=names,
+                          logger=logger)
     times = [float(t) for t in result["time"]]
     if times != [float(k) for k in range(n + 1)]:
         raise RuntimeError(f"simulate_fmu recorded at {times}, expected 0 .. {n} s")
@@ -135,7 +143,7 @@ def simulate(fmu, cases):
     out = {cases[0]["case"]: rows[0]}
     for k, case in enumerate(cases[1:], start=1):
         out[case["case"]] = rows[k + 1]
-    return out, warnings
+    return out, warnings, log
 
 
 def contact_outputs(values, fmu_outputs):
@@ -213,8 +221,10 @@ def main(argv=None):
         names = [c["case"] for c in cases]
         print(f"  [{i}/{len(simulations)}] {group}: {', '.join(names)} ...", end="", flush=True)
         t0 = time.monotonic()
-        result, warnings = simulate(args.fmu, cases)
+        result, warnings, log = simulate(args.fmu, cases)
         print(f" {time.monotonic() - t0:.1f} s", flush=True)
+        for line in log:
+            print(f"    fmu {line}", flush=True)
         for w in warnings:
             print(f"  warning: {w}", flush=True)
         for case in cases:

@@ -23,23 +23,26 @@ spec.loader.exec_module(validate_fmu)
 WHEELS = 1
 
 
-def release_binary(name, package):
-    """The release binary under $CARGO_TARGET_DIR or target/, built first if missing."""
+def release_binary(name):
+    """The release binary under $CARGO_TARGET_DIR or target/, built first if missing. The
+    whole workspace, as scripts/validate builds it: cargo unifies the features of the packages
+    it builds together, and only the fmu crate asks for serde_json's float_roundtrip, which
+    grindcontact needs to read the FMU outputs back exactly."""
     path = validate_fmu.target_dir() / "release" / name
     if not path.is_file():
-        subprocess.run(["cargo", "build", "--release", "-p", package, "--bin", name], cwd=ROOT, check=True)
+        subprocess.run(["cargo", "build", "--release", "--workspace"], cwd=ROOT, check=True)
     return path
 
 
 @functools.cache
 def case_values(name):
-    binary = release_binary("case-values", "grinding-contact-model-description")
+    binary = release_binary("case-values")
     return validate_fmu.case_values(name, WHEELS, binary=binary)
 
 
 @functools.cache
 def library_outputs(name, tmp_dir):
-    binary = release_binary("grindcontact", "grinding-contact-cli")
+    binary = release_binary("grindcontact")
     path = tmp_dir / f"{name}.json"
     subprocess.run([str(binary), "run", "--case", name, "--wheels", str(WHEELS), "--json", str(path)],
                    check=True, capture_output=True)
@@ -68,13 +71,13 @@ def mismatches(values, fmu, library):
 
 
 def run_group(model, group):
-    names = [c["case"] for c in validate_fmu.list_cases(release_binary("case-values", "grinding-contact-model-description"))
+    names = [c["case"] for c in validate_fmu.list_cases(release_binary("case-values"))
              if c["group"] == group]
     values = {n: case_values(n) for n in names}
     simulations, notes = validate_fmu.plan({group: names}, values)
     fmu = {}
     for _, cases in simulations:
-        result, warnings = validate_fmu.simulate(model.path, cases)
+        result, warnings, _ = validate_fmu.simulate(model.path, cases)
         assert warnings == []
         fmu.update(result)
     return names, values, simulations, notes, fmu
@@ -117,7 +120,7 @@ def test_grindcontact_reads_the_written_fmu_outputs_back_bit_for_bit(group_m, tm
     outputs = {n: validate_fmu.contact_outputs(values[n], fmu[n]) for n in names}
     path = tmp_path / "fmu_outputs.json"
     validate_fmu.write_json(path, outputs)
-    binary = release_binary("grindcontact", "grinding-contact-cli")
+    binary = release_binary("grindcontact")
     rows_path = tmp_path / "rows.json"
     subprocess.run([str(binary), "validate", "--from", str(path), "--wheels", str(WHEELS), "--json", str(rows_path)],
                    check=True, capture_output=True)
