@@ -170,10 +170,12 @@ pub struct ProcessParameters {
     /// Whether a_e = a - F_n' / k_m (Eq. 24); otherwise a_e = a. Default true.
     pub use_machine_stiffness: bool,
     /// Maximum uncut chip thickness h_cu,MAX [m]; `None` computes Eq. 18 from
-    /// `grit_spacing`. Default 0.39e-6 (A46I8V M-10, paper Table 1).
+    /// `grit_spacing` and a_e, so that it follows the load. Default `None`.
     pub max_uncut_chip_thickness: Option<f64>,
     /// Mean distance L between surface grits along the cutting direction [m], for Eq. 18.
-    /// Default 2.1e-3 (the mean L that Eq. 18 gives for the A46I8V cases of Table 1).
+    /// Default 2.1431644099240625e-3: the L with which Eq. 18 gives paper Table 1's h_cu,MAX
+    /// of A46I8V medium dressing (0.39 and 0.58 um at a = 10 and 20 um), mean of the two
+    /// (`validation::grit_spacing_for_case`).
     pub grit_spacing: f64,
 }
 
@@ -184,8 +186,8 @@ impl Default for ProcessParameters {
             work_speed: 0.5,
             machine_stiffness: 2.2e9,
             use_machine_stiffness: true,
-            max_uncut_chip_thickness: Some(0.39e-6),
-            grit_spacing: 2.1e-3,
+            max_uncut_chip_thickness: None,
+            grit_spacing: 2.1431644099240625e-3,
         }
     }
 }

@@ -245,6 +245,33 @@ pub fn bond_fracture_depth_for_case(case: &ValidationCase) -> Result<f64> {
     WheelProperties::from_parameters(&wheel)?.bond_fracture_depth(g_dyn)
 }
 
+/// The mean grit spacing L [m] that makes Eq. 18, h_cu,MAX = 2 L (v_w/v_s) sqrt(a_e/d_s),
+/// give Table 1's h_cu,MAX for the cases of the same wheel and dressing (mean over them, a_e
+/// from Eq. 24 with the default k_m); where the table gives none (A46I8V coarse), the mean
+/// over the wheel's other cases. L is a property of the dressed wheel, h_cu,MAX one of the
+/// load: so one model serves both depths of cut of a wheel and dressing.
+pub fn grit_spacing_for_case(case: &ValidationCase) -> Result<f64> {
+    let process = crate::parameters::ProcessParameters::default();
+    let wheel = wheel_record(&case.wheel)?;
+    let spacing = |c: &ValidationCase| {
+        c.max_uncut_chip_thickness.map(|h| {
+            let a_e = crate::contact::law::effective_depth(c.set_depth, c.normal_force, process.machine_stiffness);
+            h / (2.0 * process.work_speed / process.cutting_speed * (a_e / wheel.model_diameter).sqrt())
+        })
+    };
+    let cases = validation_cases()?;
+    let mean = |pick: &dyn Fn(&ValidationCase) -> bool| {
+        let values: Vec<f64> = cases.iter().filter(|c| pick(c)).filter_map(spacing).collect();
+        (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+    };
+    mean(&|c| c.wheel == case.wheel && c.dressing == case.dressing)
+        .or_else(|| mean(&|c| c.wheel == case.wheel))
+        .ok_or_else(|| Error::Data {
+            name: "validation_cases.csv",
+            message: format!("no h_cu,MAX for wheel {} to derive the grit spacing L from", case.wheel),
+        })
+}
+
 /// The model parameters and loads of a validation case: [`ModelParameters::default`] with the
 /// case's wheel (designation, density, nu_s, slice d_s x b_s x h_s, sharpness radius rho_s),
 /// dressing (a_d, f_d, u_d, d_b from [`bond_fracture_depth_for_case`]) and h_cu,MAX (`None`
@@ -265,7 +292,10 @@ pub fn parameters_for_case(case: &ValidationCase) -> Result<(ModelParameters, Lo
     p.dressing.overlap = Some(case.dressing_overlap);
     p.dressing.bond_fracture_depth = Some(bond_fracture_depth_for_case(case)?);
     p.dressing.measured_grain_density = None;
-    p.process.max_uncut_chip_thickness = case.max_uncut_chip_thickness;
+    // h_cu,MAX follows the load through Eq. 18; the grit spacing L that reproduces Table 1's
+    // values for this wheel and dressing is what the case carries.
+    p.process.max_uncut_chip_thickness = None;
+    p.process.grit_spacing = grit_spacing_for_case(case)?;
     let loads = Loads {
         normal_force: case.normal_force,
         tangential_force: case.force_ratio * case.normal_force,
@@ -535,6 +565,8 @@ mod tests {
         let (p, _) = parameters_for_case(&case("A46I8V-C-20").unwrap()).unwrap();
         assert_eq!(p.dressing.bond_fracture_depth, Some(d_b));
         assert_eq!(p.process.max_uncut_chip_thickness, None);
+        // L from the wheel's medium and fine cases: about 2.1 mm (MODEL.md section 6).
+        assert!((p.process.grit_spacing - 2.08e-3).abs() < 0.01e-3, "{}", p.process.grit_spacing);
     }
 
     #[test]
@@ -569,7 +601,12 @@ mod tests {
         assert_eq!(p.contact.sharpness_radius, 27e-6);
         assert_eq!((p.dressing.feed, p.dressing.overlap), (0.2e-3, Some(4.0)));
         assert_eq!(p.dressing.bond_fracture_depth, Some(178e-6));
-        assert_eq!(p.process.max_uncut_chip_thickness, Some(0.48e-6));
+        assert_eq!(p.process.max_uncut_chip_thickness, None);
+        // Eq. 18 with the group's mean L gives back Table 1's h_cu,MAX of the case within 5%:
+        // the table's two fine A60K7V depths imply L = 1.61 and 1.76 mm.
+        let a_e = crate::contact::law::effective_depth(c.set_depth, c.normal_force, 2.2e9);
+        let h = crate::contact::law::max_uncut_chip_thickness(p.process.grit_spacing, 0.5, 24.0, a_e, 0.3);
+        assert!(rel(h, 0.48e-6) < 0.05, "{h}");
         assert_eq!((loads.normal_force, loads.set_depth), (15.8e3, 20e-6));
         assert!(rel(loads.tangential_force, 0.49 * 15.8e3) < 1e-15);
     }

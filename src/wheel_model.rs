@@ -30,8 +30,10 @@ pub const WINDOW_HALF_LENGTH: f64 = 8e-3;
 /// Distance from the window ends inside which a contact is refused [m].
 pub const WINDOW_GUARD: f64 = 1e-3;
 
-/// Relative load step of the finite difference that gives the contact stiffness [-].
-const STIFFNESS_STEP: f64 = 0.01;
+/// Relative load step of the central secant that gives the contact stiffness [-]. Wide
+/// enough to span the force a grit entering the cutting band takes at once (there the local
+/// stiffness is unbounded), so that the figure is the contact's, not one grit's.
+const STIFFNESS_STEP: f64 = 0.1;
 
 /// Explicit solver: time steps of the force ramp (paper Section 3.4: the force is ramped for
 /// dynamic stability) [-].

@@ -142,11 +142,12 @@ fn main() -> ExitCode {
     }
 }
 
-/// Parameters of a wheel given by its designation: those of the paper's Table 1 when it is
-/// one of the validation wheels, the model's defaults otherwise.
+/// Parameters of a wheel given by its designation: those of its medium-dressing validation
+/// case when it is one of the paper's wheels, the model's defaults otherwise.
 fn wheel_parameters(designation: &str, seed: u64) -> Result<ModelParameters, Error> {
+    // The medium dressing of a validation wheel, as the model's defaults (A46I8V-M-10).
     let cases = validation::validation_cases()?;
-    let mut parameters = match cases.iter().find(|c| c.wheel == designation) {
+    let mut parameters = match cases.iter().find(|c| c.wheel == designation && c.dressing == 'M') {
         Some(case) => validation::parameters_for_case(case)?.0,
         None => {
             let mut p = ModelParameters::default();

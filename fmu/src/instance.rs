@@ -391,6 +391,13 @@ impl Instance {
                     o.residual, self.parameters.solver.tolerance
                 ),
             ),
+            Some(o) if o.tip_overloaded => self.report(
+                status::WARNING,
+                &format!(
+                    "{function}: a grit penetrates deeper than its cutting-edge radius rho_s = {:e} m (deltaMax = {:e} m): the spherical-tip law no longer holds and its force is capped",
+                    self.parameters.contact.sharpness_radius, o.peak_penetration
+                ),
+            ),
             _ => status::OK,
         }
     }

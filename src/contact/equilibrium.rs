@@ -414,8 +414,22 @@ fn react(candidates: &[Candidate], peaks: &Peaks, settings: &ContactSettings) ->
             high = mid;
         }
     }
+    // The total can jump at a face level where a cutting-arc grit enters the band (it takes
+    // its whole Eq. 16 force at once). Low and high are then one rounding apart and straddle
+    // the jump; the balanced state engages the entering grits partly, so that the total is
+    // the applied force (the set-valued reading of the discontinuous law). Where the total is
+    // continuous the two evaluations agree and the blend changes nothing.
     let face = low;
-    arc.evaluate(face, &mut forces, &mut penetrations);
+    let total_low = arc.evaluate(face, &mut forces, &mut penetrations);
+    let mut forces_high = vec![0.0; n];
+    let mut penetrations_high = vec![0.0; n];
+    let total_high = arc.evaluate(high, &mut forces_high, &mut penetrations_high);
+    if total_low > total_high {
+        let share = ((target - total_high) / (total_low - total_high)).clamp(0.0, 1.0);
+        for (f, g) in forces.iter_mut().zip(&forces_high) {
+            *f = g + share * (*f - g);
+        }
+    }
     let cutting_arc = (0..n).map(|i| peaks.z[i] > 0.0).collect();
     Ok(Reaction { face, forces, penetrations, cutting_arc, peak_penetration: arc.deepest_level - face })
 }

@@ -132,8 +132,6 @@ def test_step_before_initialisation_is_an_illegal_call(model):
     slave.freeInstance()
 
 
-@pytest.mark.xfail(strict=True, reason="the library's ContactModel::build scaffold does not parse the "
-                                       "designation yet; remove this mark when it does")
 def test_unknown_designation_fails_initialisation_with_a_message_and_can_be_corrected(model):
     log = Log()
     slave = model.new("designation", log=log)
