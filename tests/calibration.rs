@@ -108,7 +108,7 @@ fn lookup_outside_the_table_is_an_out_of_range_error_naming_the_field() {
 }
 
 /// Regenerating the (0.48, 0.2) row takes 8 specimens of 5,000 and 10,000 elements at 7
-/// radius ratios: 163 s on the shared 2-core machine (it passed, bit for bit), too long for
+/// radius ratios: 82-163 s on the shared 2-core machine (it passes, bit for bit), too long for
 /// the test suite.
 #[test]
 #[ignore = "minutes: regenerates a table row (run with --ignored)"]
