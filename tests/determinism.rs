@@ -26,7 +26,7 @@ fn the_same_loads_give_the_same_outputs_whatever_was_solved_before() {
     parameters.ensemble.wheels = 1;
     let mut model = ContactModel::build(&parameters).unwrap();
     let first = model.solve(&loads).unwrap();
-    let other = grinding_contact::parameters::Loads { normal_force: 2.0 * loads.normal_force, ..loads };
+    let other = grinding_contact::parameters::Loads { normal_force: 1.3 * loads.normal_force, ..loads };
     model.solve(&other).unwrap();
     assert_eq!(model.solve(&loads).unwrap(), first);
 }

@@ -118,7 +118,7 @@ fn deflection_plot(path: &Path) -> Result<(), String> {
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(60)
-        .build_cartesian_2d(-5f64..5f64, -10f64..60f64)
+        .build_cartesian_2d(-5f64..5f64, -25f64..60f64)
         .map_err(err)?;
     chart
         .configure_mesh()
