@@ -162,11 +162,9 @@ pub struct WheelResult {
     pub pressure_profile: [f64; crate::model::PRESSURE_PROFILE_POINTS],
 }
 
-/// One built, dressed and spun wheel.
+/// A wheel body dressed and ready to be factorised: the stages before the solvers.
 #[derive(Debug, Clone)]
-pub struct WheelModel {
-    /// Seed of this wheel.
-    pub seed: u64,
+pub struct DressedWheel {
     /// Bulk properties from the designation.
     pub properties: WheelProperties,
     /// The slice.
@@ -177,23 +175,10 @@ pub struct WheelModel {
     pub dressing: DressingOutcome,
     /// What the packing built.
     pub report: BodyReport,
-    /// The window grits (indices into `dressing.grits`), by increasing z.
-    pub window: Vec<usize>,
-    /// The window grits in the spun, unloaded wheel.
-    pub candidates: Vec<Candidate>,
-    /// Largest displacement of a window grit peak under the centrifugal load alone [m].
-    pub spin_deflection: f64,
-    /// Centrifugal load, 6 per element [N, N m].
-    centrifugal: Vec<f64>,
-    /// Spun state: displacement under the centrifugal load, 6 per element [m, rad].
-    spin: Vec<f64>,
-    solver: std::sync::Arc<StaticSolver>,
-    columns: Vec<Option<GritColumn>>,
 }
 
-impl WheelModel {
-    /// Builds wheel number `seed` of `parameters`: packs, bonds, calibrates, dresses, factors
-    /// the stiffness and solves the spun state.
+impl DressedWheel {
+    /// Packs, bonds, calibrates and dresses wheel number `seed` of `parameters`.
     pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
         let properties = WheelProperties::from_parameters(&parameters.wheel)?;
         let d_g = properties.mean_grain_diameter;
@@ -245,6 +230,44 @@ impl WheelModel {
             seed,
         )?;
         body.distribute_mass(properties.density * slice.volume());
+        Ok(Self { properties, slice, body, dressing, report })
+    }
+}
+
+/// One built, dressed and spun wheel.
+#[derive(Debug, Clone)]
+pub struct WheelModel {
+    /// Seed of this wheel.
+    pub seed: u64,
+    /// Bulk properties from the designation.
+    pub properties: WheelProperties,
+    /// The slice.
+    pub slice: Slice,
+    /// The dressed body.
+    pub body: Body,
+    /// What dressing did, with the surface grits.
+    pub dressing: DressingOutcome,
+    /// What the packing built.
+    pub report: BodyReport,
+    /// The window grits (indices into `dressing.grits`), by increasing z.
+    pub window: Vec<usize>,
+    /// The window grits in the spun, unloaded wheel.
+    pub candidates: Vec<Candidate>,
+    /// Largest displacement of a window grit peak under the centrifugal load alone [m].
+    pub spin_deflection: f64,
+    /// Centrifugal load, 6 per element [N, N m].
+    centrifugal: Vec<f64>,
+    /// Spun state: displacement under the centrifugal load, 6 per element [m, rad].
+    spin: Vec<f64>,
+    solver: std::sync::Arc<StaticSolver>,
+    columns: Vec<Option<GritColumn>>,
+}
+
+impl WheelModel {
+    /// Builds wheel number `seed` of `parameters`: packs, bonds, calibrates, dresses, factors
+    /// the stiffness and solves the spun state.
+    pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
+        let DressedWheel { properties, slice, body, dressing, report } = DressedWheel::build(parameters, seed)?;
         let solver = StaticSolver::new(&body)?;
 
         // Spun state (Eq. 23): f = m omega^2 r, radial from the wheel axis.
@@ -648,5 +671,47 @@ fn body_report(
         beam_modulus_gpa: beams.modulus_ratio * properties.young_modulus * 1e-9,
         young_modulus_gpa: properties.young_modulus * 1e-9,
         build_s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn loads(normal_force: f64, tangential_force: f64, set_depth: f64) -> Loads {
+        Loads { normal_force, tangential_force, set_depth }
+    }
+
+    #[test]
+    fn bad_loads_are_errors_that_name_the_input() {
+        let p = ModelParameters::default();
+        let named = |l: Loads, field: &str| {
+            let e = effective_depth(&p, &l).and_then(|_| force_ratio(&l)).unwrap_err();
+            assert!(e.to_string().contains(field), "{e}");
+        };
+        named(loads(-1.0, 0.0, 10e-6), "normal_force_n_per_m");
+        named(loads(f64::NAN, 0.0, 10e-6), "normal_force_n_per_m");
+        named(loads(9.3e3, f64::NAN, 10e-6), "tangential_force_n_per_m");
+        named(loads(9.3e3, 0.0, 10e-6), "tangential_force_n_per_m"); // mu = 0
+        named(loads(9.3e3, 2.5 * 9.3e3, 10e-6), "tangential_force_n_per_m"); // mu > 2
+        named(loads(9.3e3, 5e3, -1e-6), "set_depth_m");
+        named(loads(9.3e3, 5e3, 3e-6), "set_depth_m"); // a_e = a - F/k_m < 0
+    }
+
+    #[test]
+    fn no_normal_force_is_legal_and_needs_no_depth() {
+        let p = ModelParameters::default();
+        assert_eq!(effective_depth(&p, &loads(0.0, 0.0, 0.0)).unwrap(), 0.0);
+        assert!(force_ratio(&loads(0.0, 0.0, 0.0)).is_ok());
+    }
+
+    #[test]
+    fn effective_depth_follows_eq_24_or_the_set_depth() {
+        let mut p = ModelParameters::default();
+        let l = Loads::default();
+        let a_e = effective_depth(&p, &l).unwrap();
+        assert!((a_e - (10e-6 - 9.3e3 / 2.2e9)).abs() < 1e-18);
+        p.process.use_machine_stiffness = false;
+        assert_eq!(effective_depth(&p, &l).unwrap(), 10e-6);
     }
 }
