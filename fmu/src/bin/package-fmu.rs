@@ -129,9 +129,14 @@ fn documentation(root: &Path) -> String {
         html.push_str("</table>\n");
     }
     html.push_str("<h2>Validation</h2>\n");
-    match fs::read_to_string(root.join("target/validation/table.html")) {
-        Ok(table) => html.push_str(&table),
-        Err(_) => html.push_str("<p>No validation table was generated for this build.</p>\n"),
+    // The table scripts/validate printed from this FMU's outputs, when it ran before packing.
+    match fs::read_to_string(root.join("target/validation/table.txt")) {
+        Ok(table) => {
+            html.push_str("<p>The FMU's contact lengths against the paper's experiments (scripts/validate).</p>\n<pre>");
+            html.push_str(&escape(&table));
+            html.push_str("</pre>\n");
+        }
+        Err(_) => html.push_str("<p>No validation table was generated for this build (run scripts/validate).</p>\n"),
     }
     html.push_str("</body>\n</html>\n");
     html
