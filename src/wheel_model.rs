@@ -150,7 +150,7 @@ pub struct WheelResult {
     pub deflection_max: f64,
     /// Mean peak displacement of the grits in contact [m].
     pub deflection_mean: f64,
-    /// Mean and largest force per grit in contact [N].
+    /// Mean normal force per grit in contact [N].
     pub force_mean: f64,
     /// Largest force on one grit [N].
     pub force_max: f64,

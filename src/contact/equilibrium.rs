@@ -171,7 +171,6 @@ pub fn solve(
     let mut growing = 0;
     let mut iterations = 0;
     let mut converged = false;
-    let mut change = f64::INFINITY;
     while iterations < settings.max_iterations {
         iterations += 1;
         let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio);
@@ -184,7 +183,7 @@ pub fn solve(
                 compliance.ensure_columns(&missing)?;
             }
         }
-        change = forces.iter().zip(&reaction.forces).map(|(a, b)| (a - b).abs()).sum::<f64>();
+        let change = forces.iter().zip(&reaction.forces).map(|(a, b)| (a - b).abs()).sum::<f64>();
         if change <= settings.tolerance * total {
             forces = reaction.forces;
             converged = true;
@@ -210,7 +209,6 @@ pub fn solve(
             break;
         }
     }
-    let _ = change;
     // Report the state the final forces produce, and how far it is from them.
     let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio);
     let reaction = react(candidates, &peaks, settings)?;
