@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::body::{BeamMaterial, Body, DOFS_PER_ELEMENT};
+use crate::body::{add_offset_force, offset_displacement, BeamMaterial, Body, DOFS_PER_ELEMENT};
 use crate::calibration;
 use crate::contact::equilibrium::{
     self, Candidate, Compliance, ContactArc, ContactSettings, Equilibrium, GritColumn, GritContact,
@@ -289,7 +289,7 @@ impl WheelModel {
             .iter()
             .map(|&g| {
                 let grit = &dressing.grits[g];
-                let moved = peak_displacement(&spin, grit.element as usize, &grit.peak_offset);
+                let moved = offset_displacement(&spin, grit.element as usize, &grit.peak_offset);
                 spin_deflection = spin_deflection.max(moved.norm());
                 Candidate { peak: grit.peak + moved, depth: grit.depth, sharpness: grit.sharpness }
             })
@@ -415,7 +415,7 @@ impl WheelModel {
         let outcome = explicit.run(&mut load, Some(&self.spin))?;
         let (forces, penetrations, peaks) = load.reactions();
         let relative: Vec<f64> = outcome.displacement.iter().zip(&self.spin).map(|(u, s)| u - s).collect();
-        let displacement: Vec<Vector3<f64>> = grits.iter().map(|g| peak_displacement(&relative, g.element, &g.offset)).collect();
+        let displacement: Vec<Vector3<f64>> = grits.iter().map(|g| offset_displacement(&relative, g.element, &g.offset)).collect();
         let mut contacts = Vec::new();
         let mut overloaded = false;
         for k in 0..grits.len() {
@@ -457,12 +457,7 @@ impl WheelModel {
         for c in &state.contacts {
             let grit = &self.dressing.grits[self.window[c.candidate]];
             let force = Vector3::new(0.0, -c.force, -settings.force_ratio * c.force);
-            let moment = grit.peak_offset.cross(&force);
-            let k = DOFS_PER_ELEMENT * grit.element as usize;
-            for d in 0..3 {
-                load[k + d] += force[d];
-                load[k + 3 + d] += moment[d];
-            }
+            add_offset_force(&mut load, grit.element as usize, &grit.peak_offset, &force);
         }
         self.solver.solve(&load)
     }
@@ -571,13 +566,6 @@ pub fn check_loads(loads: &Loads) -> Result<()> {
     Ok(())
 }
 
-/// Displacement of a peak at offset `r_p` from the centre of `element`: u + theta x r_p.
-fn peak_displacement(u: &[f64], element: usize, offset: &Vector3<f64>) -> Vector3<f64> {
-    let k = DOFS_PER_ELEMENT * element;
-    let translation = Vector3::new(u[k], u[k + 1], u[k + 2]);
-    let rotation = Vector3::new(u[k + 3], u[k + 4], u[k + 5]);
-    translation + rotation.cross(offset)
-}
 
 /// The wheel's compliance at the window peaks, a column per loaded grit, from the static
 /// solver. A column is one solve per load direction and does not depend on the others.
@@ -592,16 +580,13 @@ struct DemCompliance<'a> {
 impl DemCompliance<'_> {
     fn response(&self, j: usize, force: Vector3<f64>) -> Result<Vec<Vector3<f64>>> {
         let grit = &self.grits[self.window[j]];
-        let e = grit.element as usize;
         let mut load = vec![0.0; self.body.dofs()];
-        let moment = grit.peak_offset.cross(&force);
-        load[DOFS_PER_ELEMENT * e..DOFS_PER_ELEMENT * e + 3].copy_from_slice(force.as_slice());
-        load[DOFS_PER_ELEMENT * e + 3..DOFS_PER_ELEMENT * e + 6].copy_from_slice(moment.as_slice());
+        add_offset_force(&mut load, grit.element as usize, &grit.peak_offset, &force);
         let u = self.solver.solve(&load)?;
         Ok(self
             .window
             .iter()
-            .map(|&g| peak_displacement(&u, self.grits[g].element as usize, &self.grits[g].peak_offset))
+            .map(|&g| offset_displacement(&u, self.grits[g].element as usize, &self.grits[g].peak_offset))
             .collect())
     }
 }

@@ -199,6 +199,26 @@ impl Body {
     }
 }
 
+/// Adds to the generalized load vector `load` (6 per element) a force applied at the point
+/// `offset` from the centre of `element`: the force and its moment offset x force.
+pub fn add_offset_force(load: &mut [f64], element: usize, offset: &Vector3<f64>, force: &Vector3<f64>) {
+    let k = DOFS_PER_ELEMENT * element;
+    let moment = offset.cross(force);
+    for d in 0..3 {
+        load[k + d] += force[d];
+        load[k + 3 + d] += moment[d];
+    }
+}
+
+/// Displacement of the point `offset` from the centre of `element` under the displacement
+/// field `u` (6 per element), small rotations: u + theta x offset.
+pub fn offset_displacement(u: &[f64], element: usize, offset: &Vector3<f64>) -> Vector3<f64> {
+    let k = DOFS_PER_ELEMENT * element;
+    let translation = Vector3::new(u[k], u[k + 1], u[k + 2]);
+    let rotation = Vector3::new(u[k + 3], u[k + 4], u[k + 5]);
+    translation + rotation.cross(offset)
+}
+
 /// Keeps `values[i]` where `keep[i]`.
 fn retain_flagged<T>(values: &mut Vec<T>, keep: &[bool]) {
     let mut flags = keep.iter();

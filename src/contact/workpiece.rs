@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 
 use super::equilibrium::{Candidate, ContactArc, ContactSettings, Peaks};
 use super::law::shaw_stiffness;
-use crate::body::DOFS_PER_ELEMENT;
+use crate::body::{add_offset_force, offset_displacement, DOFS_PER_ELEMENT};
 use crate::solvers::ExternalLoad;
 
 /// A surface grit as the explicit solver sees it.
@@ -86,10 +86,7 @@ impl<'a> WorkpieceLoad<'a> {
 
     fn update_peaks(&mut self, u: &[f64]) {
         for (k, g) in self.grits.iter().enumerate() {
-            let e = DOFS_PER_ELEMENT * g.element;
-            let t = Vector3::new(u[e], u[e + 1], u[e + 2]);
-            let r = Vector3::new(u[e + 3], u[e + 4], u[e + 5]);
-            let p = g.peak + t + r.cross(&g.offset);
+            let p = g.peak + offset_displacement(u, g.element, &g.offset);
             self.peaks.y[k] = p.y;
             self.peaks.z[k] = p.z;
         }
@@ -132,11 +129,7 @@ impl ExternalLoad for WorkpieceLoad<'_> {
             let f_n = (f_c + 2.0 * self.damping * (k_c * m_iw).sqrt() * approach).max(0.0);
             on_block += f_n;
             let force = Vector3::new(0.0, -f_n, -s.force_ratio * f_n);
-            let moment = g.offset.cross(&force);
-            for d in 0..3 {
-                out[e + d] += force[d];
-                out[e + 3 + d] += moment[d];
-            }
+            add_offset_force(out, g.element, &g.offset, &force);
         }
         // The block: M dv/dt = -F(t) + sum f_n - c v, critically damped on its contact stiffness.
         let applied = s.normal_force * (self.time / self.ramp_time).min(1.0);
