@@ -4,7 +4,6 @@
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::body::{add_offset_force, offset_displacement, BeamMaterial, Body, DOFS_PER_ELEMENT};
@@ -260,7 +259,8 @@ pub struct WheelModel {
     /// Spun state: displacement under the centrifugal load, 6 per element [m, rad].
     spin: Vec<f64>,
     solver: std::sync::Arc<StaticSolver>,
-    columns: Vec<Option<GritColumn>>,
+    /// The compliance column of every window grit (from the factor's trailing block).
+    columns: Vec<GritColumn>,
 }
 
 impl WheelModel {
@@ -268,7 +268,21 @@ impl WheelModel {
     /// the stiffness and solves the spun state.
     pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
         let DressedWheel { properties, slice, body, dressing, report } = DressedWheel::build(parameters, seed)?;
-        let solver = StaticSolver::new(&body)?;
+
+        let mut window: Vec<usize> = (0..dressing.grits.len())
+            .filter(|&g| dressing.grits[g].peak.z.abs() <= WINDOW_HALF_LENGTH)
+            .collect();
+        window.sort_by(|&a, &b| dressing.grits[a].peak.z.total_cmp(&dressing.grits[b].peak.z));
+        // The window grits' elements go last in the factor, so that their compliance comes
+        // from its trailing block (static_solver module docs).
+        let mut window_elements: Vec<usize> = Vec::with_capacity(window.len());
+        for &g in &window {
+            let element = dressing.grits[g].element as usize;
+            if !window_elements.contains(&element) {
+                window_elements.push(element);
+            }
+        }
+        let solver = StaticSolver::with_window(&body, &window_elements)?;
 
         // Spun state (Eq. 23): f = m omega^2 r, radial from the wheel axis.
         let omega = law::wheel_angular_speed(parameters.process.cutting_speed, 2.0 * slice.radius);
@@ -280,10 +294,6 @@ impl WheelModel {
         }
         let spin = solver.solve(&centrifugal)?;
 
-        let mut window: Vec<usize> = (0..dressing.grits.len())
-            .filter(|&g| dressing.grits[g].peak.z.abs() <= WINDOW_HALF_LENGTH)
-            .collect();
-        window.sort_by(|&a, &b| dressing.grits[a].peak.z.total_cmp(&dressing.grits[b].peak.z));
         let mut spin_deflection = 0.0f64;
         let candidates: Vec<Candidate> = window
             .iter()
@@ -294,7 +304,7 @@ impl WheelModel {
                 Candidate { peak: grit.peak + moved, depth: grit.depth, sharpness: grit.sharpness }
             })
             .collect();
-        let columns = vec![None; candidates.len()];
+        let columns = window_columns(&solver, &dressing.grits, &window)?;
         Ok(Self {
             seed,
             properties,
@@ -320,16 +330,6 @@ impl WheelModel {
     /// The centrifugal load, 6 per element [N, N m].
     pub fn centrifugal_load(&self) -> &[f64] {
         &self.centrifugal
-    }
-
-    /// Forgets the compliance columns computed so far (for timing a cold solve).
-    pub fn clear_columns(&mut self) {
-        self.columns.iter_mut().for_each(|c| *c = None);
-    }
-
-    /// Number of compliance columns computed so far.
-    pub fn columns_computed(&self) -> usize {
-        self.columns.iter().filter(|c| c.is_some()).count()
     }
 
     /// The contact settings of `loads` for this wheel (Eqs. 18, 19, 24, 27).
@@ -463,13 +463,7 @@ impl WheelModel {
     }
 
     fn equilibrium(&mut self, settings: &ContactSettings) -> Result<Equilibrium> {
-        let mut compliance = DemCompliance {
-            solver: &self.solver,
-            body: &self.body,
-            grits: &self.dressing.grits,
-            window: &self.window,
-            columns: &mut self.columns,
-        };
+        let mut compliance = WindowCompliance { columns: &self.columns };
         let state = equilibrium::solve(&self.candidates, &mut compliance, settings)?;
         let guard = WINDOW_HALF_LENGTH - WINDOW_GUARD;
         if let Some(c) = state.contacts.iter().find(|c| c.z.abs() > guard) {
@@ -567,51 +561,33 @@ pub fn check_loads(loads: &Loads) -> Result<()> {
 }
 
 
-/// The wheel's compliance at the window peaks, a column per loaded grit, from the static
-/// solver. A column is one solve per load direction and does not depend on the others.
-struct DemCompliance<'a> {
-    solver: &'a StaticSolver,
-    body: &'a Body,
-    grits: &'a [dressing::Grit],
-    window: &'a [usize],
-    columns: &'a mut Vec<Option<GritColumn>>,
+/// The compliance columns of the window grits: for grit j, the displacement of every window
+/// peak under a unit normal force (-y) and under a unit tangential force (-z) at peak j, from
+/// the window compliance of the factor (one dense triangular solve for all of them).
+fn window_columns(solver: &StaticSolver, grits: &[dressing::Grit], window: &[usize]) -> Result<Vec<GritColumn>> {
+    let points: Vec<(usize, Vector3<f64>)> =
+        window.iter().map(|&g| (grits[g].element as usize, grits[g].peak_offset)).collect();
+    let c = solver.window_compliance(&points)?;
+    let response = |j: usize, direction: usize| -> Vec<Vector3<f64>> {
+        (0..window.len())
+            .map(|i| -Vector3::new(c[(3 * i, 3 * j + direction)], c[(3 * i + 1, 3 * j + direction)], c[(3 * i + 2, 3 * j + direction)]))
+            .collect()
+    };
+    Ok((0..window.len()).map(|j| GritColumn { normal: response(j, 1), tangential: response(j, 2) }).collect())
 }
 
-impl DemCompliance<'_> {
-    fn response(&self, j: usize, force: Vector3<f64>) -> Result<Vec<Vector3<f64>>> {
-        let grit = &self.grits[self.window[j]];
-        let mut load = vec![0.0; self.body.dofs()];
-        add_offset_force(&mut load, grit.element as usize, &grit.peak_offset, &force);
-        let u = self.solver.solve(&load)?;
-        Ok(self
-            .window
-            .iter()
-            .map(|&g| offset_displacement(&u, self.grits[g].element as usize, &self.grits[g].peak_offset))
-            .collect())
-    }
+/// The wheel's compliance at the window peaks: every column is known from the build.
+struct WindowCompliance<'a> {
+    columns: &'a [GritColumn],
 }
 
-impl Compliance for DemCompliance<'_> {
-    fn ensure_columns(&mut self, candidates: &[usize]) -> Result<()> {
-        let missing: Vec<usize> = candidates.iter().copied().filter(|&j| self.columns[j].is_none()).collect();
-        let this = &*self;
-        let computed: Vec<Result<GritColumn>> = missing
-            .par_iter()
-            .map(|&j| {
-                Ok(GritColumn {
-                    normal: this.response(j, Vector3::new(0.0, -1.0, 0.0))?,
-                    tangential: this.response(j, Vector3::new(0.0, 0.0, -1.0))?,
-                })
-            })
-            .collect();
-        for (j, column) in missing.into_iter().zip(computed) {
-            self.columns[j] = Some(column?);
-        }
+impl Compliance for WindowCompliance<'_> {
+    fn ensure_columns(&mut self, _candidates: &[usize]) -> Result<()> {
         Ok(())
     }
 
     fn column(&self, candidate: usize) -> Option<&GritColumn> {
-        self.columns[candidate].as_ref()
+        self.columns.get(candidate)
     }
 }
 

@@ -212,6 +212,45 @@ fn static_solution_satisfies_k_u_equals_f_to_1e_9() {
     );
 }
 
+/// The compliance between top-face points from the factor's trailing block (the window
+/// elements ordered last) equals the responses of full solves, on a block large enough for a
+/// supernodal factor; and ordering a window last leaves every solve's answer as it was.
+#[test]
+fn window_compliance_of_a_lattice_block_equals_full_solves() {
+    use grinding_contact::body::{add_offset_force, offset_displacement};
+    let body = fcc_block([8, 6, 8], 0.05, 5);
+    let top = body.positions.iter().map(|p| p.y).fold(f64::MIN, f64::max);
+    let window: Vec<usize> = (0..body.len()).filter(|&i| body.positions[i].y > top - 0.3 * SPACING).step_by(3).collect();
+    assert!(window.len() >= 20, "{} window elements", window.len());
+    let solver = StaticSolver::with_window(&body, &window).unwrap();
+    let plain = StaticSolver::new(&body).unwrap();
+    let offset = Vector3::new(0.1, 0.45, -0.05) * SPACING;
+    let points: Vec<(usize, Vector3<f64>)> = window.iter().map(|&e| (e, offset)).collect();
+    let c = solver.window_compliance(&points).unwrap();
+    let scale = c.abs().max();
+    let mut gap = 0.0f64;
+    for (j, &(element, offset)) in points.iter().enumerate().step_by(4) {
+        for direction in 0..3 {
+            let mut force = Vector3::zeros();
+            force[direction] = 1.0;
+            let mut load = vec![0.0; body.dofs()];
+            add_offset_force(&mut load, element, &offset, &force);
+            let u = plain.solve(&load).unwrap();
+            for (i, &(e, o)) in points.iter().enumerate() {
+                let expected = offset_displacement(&u, e, &o);
+                for k in 0..3 {
+                    gap = gap.max((c[(3 * i + k, 3 * j + direction)] - expected[k]).abs());
+                }
+            }
+        }
+    }
+    assert!(gap <= 1e-9 * scale, "window compliance and full solves differ by {gap} (scale {scale})");
+    let forces = top_point_load(&body, 5, 1.0);
+    let (u, v) = (solver.solve(&forces).unwrap(), plain.solve(&forces).unwrap());
+    let difference = u.iter().zip(&v).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(difference <= 1e-9 * max_abs(&v), "solves differ by {difference}");
+}
+
 /// Young's modulus along [100] of an FCC lattice of beams under affine strain (exact for a
 /// Bravais lattice; the elements do not rotate under symmetric strain): with k_n = EA/L,
 /// k_s = 12EI/L³, C11 = 2(k_n + k_s)/a, C12 = C44-like (k_n - k_s)/a, and

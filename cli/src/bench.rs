@@ -30,7 +30,6 @@ pub struct WheelBench {
     pub peak_rss_mib: f64,
     pub equilibrium_cold_s: f64,
     pub equilibrium_warm_s: f64,
-    pub columns_computed: usize,
     pub explicit_time_step_s: f64,
     pub explicit_steps_per_s: f64,
     pub explicit_bond_updates_per_s: f64,
@@ -66,7 +65,6 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
     let start = Instant::now();
     wheel.solve(&parameters, &loads).map_err(err)?;
     let equilibrium_cold_s = start.elapsed().as_secs_f64();
-    let columns_computed = wheel.columns_computed();
     let start = Instant::now();
     wheel.solve(&parameters, &loads).map_err(err)?;
     let equilibrium_warm_s = start.elapsed().as_secs_f64();
@@ -106,7 +104,6 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
         peak_rss_mib,
         equilibrium_cold_s,
         equilibrium_warm_s,
-        columns_computed,
         explicit_time_step_s: explicit.stable_time_step(),
         explicit_steps_per_s: outcome.steps as f64 / outcome.seconds,
         explicit_bond_updates_per_s: outcome.bond_updates_per_second,
@@ -133,8 +130,8 @@ pub fn print(b: &WheelBench) {
     println!("  factor                   {:8.1} MiB ({} entries)", b.factor_mib, b.factor_nonzeros);
     println!("  peak resident memory     {:8.1} MiB (after the build)", b.peak_rss_mib);
     println!(
-        "  one equilibrium (static) {:8.3} s cold ({} columns), {:.4} s warm",
-        b.equilibrium_cold_s, b.columns_computed, b.equilibrium_warm_s
+        "  one equilibrium (static) {:8.4} s first, {:.4} s again",
+        b.equilibrium_cold_s, b.equilibrium_warm_s
     );
     println!(
         "  explicit                 {:8.3e} s step, {:.0} steps/s, {:.3e} bond updates/s (one thread)",

@@ -3,18 +3,26 @@
 //! load (MODEL.md Section 7, "static"). Clamped elements' DOFs are eliminated (u = 0 there).
 //! The factorisation and solves run sequentially (`Par::Seq`), so results do not depend on
 //! the thread count.
+//!
+//! A set of *window* elements can be ordered last. Their block of the factor, L_22, is then
+//! the Cholesky factor of the Schur complement S = K_22 - K_21 K_11^-1 K_12, and the inverse
+//! of K restricted to their DOFs is S^-1 = L_22^-T L_22^-1 (block elimination, e.g. Golub &
+//! Van Loan, Matrix Computations, 4th ed., Section 4.2.10). The compliance between any points
+//! carried by window elements then costs one dense triangular solve, with no sparse solve.
 
 use std::time::Instant;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::perm::PermRef;
+use faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
-    SymmetricOrdering,
+    SymbolicCholeskyRaw, SymmetricOrdering,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, Par, Side};
+use nalgebra::{DMatrix, Vector3};
 
 use super::{check_dof_vector, check_no_floating, BeamNetwork};
 use crate::body::beam::global_stiffness;
@@ -61,6 +69,10 @@ pub struct StaticSolver {
     factor: Vec<f64>,
     network: BeamNetwork,
     statistics: FactorStatistics,
+    /// The window elements (body numbering), whose DOFs are ordered last, in that order.
+    window: Vec<usize>,
+    /// L_22: the trailing block of the factor over the window DOFs (lower triangular).
+    window_factor: DMatrix<f64>,
 }
 
 impl StaticSolver {
@@ -68,6 +80,13 @@ impl StaticSolver {
     /// Errors when the body is inconsistent, a beam is degenerate, or K is singular (an
     /// element not tied to a clamp: use `Body::remove_floating` first).
     pub fn new(body: &Body) -> Result<Self> {
+        Self::with_window(body, &[])
+    }
+
+    /// [`StaticSolver::new`] with the DOFs of the elements `window` (body numbering, free,
+    /// each once) ordered last, so that [`StaticSolver::window_compliance`] can be used.
+    /// Both fill-reducing orderings are constrained alike.
+    pub fn with_window(body: &Body, window: &[usize]) -> Result<Self> {
         let start = Instant::now();
         let network = BeamNetwork::new(body)?;
         check_no_floating(body)?;
@@ -158,23 +177,35 @@ impl StaticSolver {
             &row_idx,
         );
         let symbolic_error = |e| Error::Solver(format!("symbolic factorisation failed: {e:?}"));
-        let amd = factorize_symbolic_cholesky(
+        let window_dofs = window_dofs(window, &reduced_element, d)?;
+        let custom = |forward: &[usize]| {
+            let (forward, inverse) = window_last(forward, &window_dofs, reduced_dofs);
+            let permutation = PermRef::new_checked(&forward, &inverse, reduced_dofs);
+            factorize_symbolic_cholesky(
+                pattern,
+                Side::Lower,
+                SymmetricOrdering::Custom(permutation),
+                CholeskySymbolicParams::default(),
+            )
+            .map_err(symbolic_error)
+        };
+        let mut amd = factorize_symbolic_cholesky(
             pattern,
             Side::Lower,
             SymmetricOrdering::Amd,
             CholeskySymbolicParams::default(),
         )
         .map_err(symbolic_error)?;
+        if !window_dofs.is_empty() {
+            let forward: Vec<usize> = match amd.perm() {
+                Some(p) => p.arrays().0.to_vec(),
+                None => (0..reduced_dofs).collect(),
+            };
+            amd = custom(&forward)?;
+        }
         // Geometric nested dissection usually fills less on 3D bodies; keep the smaller factor.
-        let (forward, inverse) = nested_dissection(body, &reduced_element, &neighbours);
-        let permutation = PermRef::new_checked(&forward, &inverse, reduced_dofs);
-        let dissected = factorize_symbolic_cholesky(
-            pattern,
-            Side::Lower,
-            SymmetricOrdering::Custom(permutation),
-            CholeskySymbolicParams::default(),
-        )
-        .map_err(symbolic_error)?;
+        let (forward, _) = nested_dissection(body, &reduced_element, &neighbours);
+        let dissected = custom(&forward)?;
         let (symbolic, ordering) = if dissected.len_val() < amd.len_val() {
             (dissected, Ordering::NestedDissection)
         } else {
@@ -227,6 +258,7 @@ impl StaticSolver {
             symbolic_seconds,
             numeric_seconds,
         };
+        let window_factor = trailing_block(&symbolic, &factor, &window_dofs)?;
         Ok(Self {
             dofs: d * n,
             reduced_index,
@@ -234,7 +266,45 @@ impl StaticSolver {
             factor,
             network,
             statistics,
+            window: window.to_vec(),
+            window_factor,
         })
+    }
+
+    /// The compliance between points carried by window elements: for points p_i = (element,
+    /// offset from its centre), the 3k x 3k matrix C with u_i = sum_j C_ij f_j, the
+    /// displacement of point i (translation plus rotation x offset) under forces f_j at the
+    /// points j (each a force at its point, so a force and a moment on its element). C =
+    /// B K^-1 B^T = G^T G with G = L_22^-1 B^T, B the 3k x m map of the window DOFs to the
+    /// points.
+    pub fn window_compliance(&self, points: &[(usize, Vector3<f64>)]) -> Result<DMatrix<f64>> {
+        let d = DOFS_PER_ELEMENT;
+        let m = self.window_factor.nrows();
+        let mut b_t = DMatrix::<f64>::zeros(m, 3 * points.len());
+        for (j, (element, offset)) in points.iter().enumerate() {
+            let slot = self.window.iter().position(|w| w == element).ok_or_else(|| {
+                Error::out_of_range(
+                    "window_point_element",
+                    *element as f64,
+                    "an element of the window the solver was factored with",
+                )
+            })?;
+            // Displacement of the point: t + r x offset = t - offset x r.
+            for c in 0..3 {
+                b_t[(d * slot + c, 3 * j + c)] = 1.0;
+            }
+            let skew = offset.cross_matrix();
+            for r in 0..3 {
+                for c in 0..3 {
+                    b_t[(d * slot + 3 + c, 3 * j + r)] = -skew[(r, c)];
+                }
+            }
+        }
+        let g = self
+            .window_factor
+            .solve_lower_triangular(&b_t)
+            .ok_or_else(|| Error::Solver("singular window block of the factor".into()))?;
+        Ok(g.transpose() * g)
     }
 
     /// Number of degrees of freedom of the body (clamped ones included).
@@ -320,6 +390,91 @@ impl StaticSolver {
             r2.sqrt()
         })
     }
+}
+
+/// The reduced DOFs of the window elements, element by element; errors on an element out of
+/// range, clamped, or given twice.
+fn window_dofs(window: &[usize], reduced_element: &[usize], d: usize) -> Result<Vec<usize>> {
+    let mut dofs = Vec::with_capacity(d * window.len());
+    let mut seen = std::collections::HashSet::new();
+    for &element in window {
+        let r = *reduced_element.get(element).ok_or_else(|| {
+            Error::out_of_range("window_element", element as f64, format!("0 <= value < {}", reduced_element.len()))
+        })?;
+        if r == usize::MAX || !seen.insert(element) {
+            return Err(Error::out_of_range("window_element", element as f64, "a free element, given once"));
+        }
+        dofs.extend(d * r..d * r + d);
+    }
+    Ok(dofs)
+}
+
+/// The permutation `forward` (forward[new] = old) with the DOFs `last` moved to the end, in
+/// their order; the others keep their relative order. Returns (forward, inverse).
+fn window_last(forward: &[usize], last: &[usize], n: usize) -> (Vec<usize>, Vec<usize>) {
+    let mut is_last = vec![false; n];
+    for &dof in last {
+        is_last[dof] = true;
+    }
+    let mut order: Vec<usize> = forward.iter().copied().filter(|&dof| !is_last[dof]).collect();
+    order.extend_from_slice(last);
+    let mut inverse = vec![0usize; n];
+    for (new, &old) in order.iter().enumerate() {
+        inverse[old] = new;
+    }
+    (order, inverse)
+}
+
+/// L_22, the trailing block of the factor L over the `window` DOFs, which the ordering put
+/// last (checked).
+fn trailing_block(symbolic: &SymbolicCholesky<usize>, factor: &[f64], window: &[usize]) -> Result<DMatrix<f64>> {
+    let m = window.len();
+    let mut block = DMatrix::<f64>::zeros(m, m);
+    if m == 0 {
+        return Ok(block);
+    }
+    let n = symbolic.nrows();
+    let first = n - m;
+    let ordered_last = match symbolic.perm() {
+        Some(p) => window.iter().enumerate().all(|(k, &dof)| p.arrays().1[dof] == first + k),
+        None => window.iter().enumerate().all(|(k, &dof)| dof == first + k),
+    };
+    if !ordered_last {
+        return Err(Error::Solver("internal: the window DOFs are not ordered last".into()));
+    }
+    match symbolic.raw() {
+        SymbolicCholeskyRaw::Supernodal(supernodal) => {
+            let llt = SupernodalLltRef::new(supernodal, factor);
+            let (begin, end_of) = (supernodal.supernode_begin(), supernodal.supernode_end());
+            for s in 0..supernodal.n_supernodes() {
+                let (start, end) = (begin[s], end_of[s]);
+                if end <= first {
+                    continue;
+                }
+                let node = llt.supernode(s);
+                let values = node.val();
+                let rows: Vec<usize> = (start..end).chain(node.pattern().iter().copied()).collect();
+                for c in start.max(first)..end {
+                    for (k, &r) in rows.iter().enumerate() {
+                        if r >= c {
+                            block[(r - first, c - first)] = values[(k, c - start)];
+                        }
+                    }
+                }
+            }
+        }
+        SymbolicCholeskyRaw::Simplicial(simplicial) => {
+            let (col_ptr, row_idx) = (simplicial.col_ptr(), simplicial.row_idx());
+            for c in first..n {
+                for p in col_ptr[c]..col_ptr[c + 1] {
+                    if row_idx[p] >= c {
+                        block[(row_idx[p] - first, c - first)] = factor[p];
+                    }
+                }
+            }
+        }
+    }
+    Ok(block)
 }
 
 /// Nested-dissection ordering of the reduced system from the element positions: split the
@@ -491,6 +646,48 @@ mod tests {
             u[..6].iter().all(|&v| v == 0.0),
             "clamped DOFs stay at zero"
         );
+    }
+
+    /// The window compliance against full solves, on the chain (a simplicial factor).
+    #[test]
+    fn window_compliance_equals_the_responses_of_full_solves() {
+        use crate::body::{add_offset_force, offset_displacement};
+        let body = chain();
+        let window = [99, 40, 70];
+        let solver = StaticSolver::with_window(&body, &window).unwrap();
+        let points = [
+            (99, Vector3::new(0.0, 0.3e-3, 0.1e-3)),
+            (40, Vector3::new(0.2e-3, 0.0, 0.0)),
+            (70, Vector3::zeros()),
+            (99, Vector3::new(-0.1e-3, 0.0, 0.0)),
+        ];
+        let c = solver.window_compliance(&points).unwrap();
+        let scale = c.abs().max();
+        for (j, (element, offset)) in points.iter().enumerate() {
+            for direction in 0..3 {
+                let mut force = Vector3::zeros();
+                force[direction] = 1.0;
+                let mut load = vec![0.0; body.dofs()];
+                add_offset_force(&mut load, *element, offset, &force);
+                let u = solver.solve(&load).unwrap();
+                for (i, (e, o)) in points.iter().enumerate() {
+                    let expected = offset_displacement(&u, *e, o);
+                    for k in 0..3 {
+                        let got = c[(3 * i + k, 3 * j + direction)];
+                        assert!((got - expected[k]).abs() <= 1e-9 * scale, "C[{i},{k};{j},{direction}] {got} vs {}", expected[k]);
+                    }
+                }
+            }
+        }
+        assert!(solver.window_compliance(&[(41, Vector3::zeros())]).is_err(), "not a window element");
+    }
+
+    #[test]
+    fn a_window_of_clamped_repeated_or_missing_elements_is_an_error() {
+        let body = chain();
+        assert!(StaticSolver::with_window(&body, &[0]).is_err(), "clamped");
+        assert!(StaticSolver::with_window(&body, &[5, 5]).is_err(), "twice");
+        assert!(StaticSolver::with_window(&body, &[100]).is_err(), "out of range");
     }
 
     #[test]
