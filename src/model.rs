@@ -80,16 +80,7 @@ impl ContactModel {
     /// wheel k from seed `packing.seed + k`, in parallel; the result does not depend on the
     /// number of threads.
     pub fn build(parameters: &ModelParameters) -> Result<Self> {
-        let n = parameters.ensemble.wheels;
-        if !(1..=MAX_WHEELS).contains(&n) {
-            return Err(Error::OutOfRange {
-                field: "ensemble_wheels",
-                value: n.to_string(),
-                allowed: format!("1 <= value <= {MAX_WHEELS}"),
-            });
-        }
-        let seeds: Vec<u64> = (0..n as u64).map(|k| parameters.packing.seed.wrapping_add(k)).collect();
-        let wheels = seeds
+        let wheels = ensemble_seeds(parameters)?
             .par_iter()
             .map(|&seed| WheelModel::build(parameters, seed))
             .collect::<Result<Vec<_>>>()?;
@@ -121,10 +112,33 @@ impl ContactModel {
     /// The balanced state for `loads`. A pure function of the parameters and the loads:
     /// whatever was solved before, the same loads give the same outputs, bit for bit.
     pub fn solve(&mut self, loads: &Loads) -> Result<ContactOutputs> {
-        let a_e = effective_depth(&self.parameters, loads)?;
+        effective_depth(&self.parameters, loads)?;
         let results = self.solve_wheels(loads)?;
-        Ok(summarise(&self.parameters, loads, a_e, &results))
+        ensemble_outputs(&self.parameters, loads, &results)
     }
+}
+
+/// The seeds of the ensemble's wheels: wheel k from `packing.seed + k`; checks the size.
+pub fn ensemble_seeds(parameters: &ModelParameters) -> Result<Vec<u64>> {
+    let n = parameters.ensemble.wheels;
+    if !(1..=MAX_WHEELS).contains(&n) {
+        return Err(Error::OutOfRange {
+            field: "ensemble_wheels",
+            value: n.to_string(),
+            allowed: format!("1 <= value <= {MAX_WHEELS}"),
+        });
+    }
+    Ok((0..n as u64).map(|k| parameters.packing.seed.wrapping_add(k)).collect())
+}
+
+/// The ensemble outputs for `loads` from the results of its wheels, in wheel order (what
+/// [`ContactModel::solve`] returns, for wheels solved elsewhere).
+pub fn ensemble_outputs(parameters: &ModelParameters, loads: &Loads, results: &[WheelResult]) -> Result<ContactOutputs> {
+    if results.is_empty() {
+        return Err(Error::Solver("no wheel results to summarise".into()));
+    }
+    let a_e = effective_depth(parameters, loads)?;
+    Ok(summarise(parameters, loads, a_e, results))
 }
 
 /// Mean and sample standard deviation.

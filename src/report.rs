@@ -6,7 +6,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::baselines::{contact_modulus, rowe_qi_contact_length};
 use crate::error::Result;
-use crate::model::{ContactModel, ContactOutputs};
+use rayon::prelude::*;
+
+use crate::model::{ensemble_outputs, ensemble_seeds, ContactOutputs};
+use crate::wheel_model::{PackedWheel, WheelModel, WheelResult};
 use crate::parameters::{Loads, ModelParameters};
 use crate::validation::{self, ValidationCase};
 use crate::wheel::properties::WheelProperties;
@@ -129,19 +132,56 @@ pub fn run_validation(wheels: u32, progress: &dyn Fn(&str)) -> Result<Vec<CaseRo
     run_cases(&validation::validation_cases()?, wheels, progress)
 }
 
-/// Runs `cases` as [`run_validation`] does.
+/// Runs `cases` as [`run_validation`] does. Each wheel of an ensemble is packed once per
+/// designation and seed and dressed for each dressing (the packing does not depend on the
+/// dressing), so a wheel is the same as [`crate::model::ContactModel::build`] makes it; the (designation,
+/// seed) tasks run in parallel and the rows do not depend on the thread count.
 pub fn run_cases(cases: &[ValidationCase], wheels: u32, progress: &dyn Fn(&str)) -> Result<Vec<CaseRow>> {
-    let mut rows = Vec::new();
+    // Cases by designation, then by dressing within it.
+    let mut designations: Vec<Vec<Vec<ValidationCase>>> = Vec::new();
     for group in case_groups(cases) {
-        let (parameters, _) = case_inputs(&group[0], wheels)?;
-        let mut model = ContactModel::build(&parameters)?;
-        for case in &group {
-            let (_, loads) = case_inputs(case, wheels)?;
-            let outputs = model.solve(&loads)?;
+        match designations.iter_mut().find(|d| d[0][0].wheel == group[0].wheel) {
+            Some(d) => d.push(group),
+            None => designations.push(vec![group]),
+        }
+    }
+    let mut tasks: Vec<(usize, u64)> = Vec::new();
+    for (d, groups) in designations.iter().enumerate() {
+        let (parameters, _) = case_inputs(&groups[0][0], wheels)?;
+        tasks.extend(ensemble_seeds(&parameters)?.into_iter().map(|seed| (d, seed)));
+    }
+    // Per task: the wheel's result for every case of its designation, in case order.
+    let results: Vec<Vec<WheelResult>> = tasks
+        .par_iter()
+        .map(|&(d, seed)| {
+            let (first, _) = case_inputs(&designations[d][0][0], wheels)?;
+            let packed = PackedWheel::pack(&first, seed)?;
+            let mut out = Vec::new();
+            for group in &designations[d] {
+                let (parameters, _) = case_inputs(&group[0], wheels)?;
+                let mut wheel = WheelModel::from_packing(&parameters, &packed)?;
+                for case in group {
+                    let (_, loads) = case_inputs(case, wheels)?;
+                    out.push(wheel.solve(&parameters, &loads)?);
+                }
+            }
+            Ok(out)
+        })
+        .collect::<Result<_>>()?;
+    let mut rows = Vec::new();
+    for (d, groups) in designations.iter().enumerate() {
+        let mine: Vec<&Vec<WheelResult>> =
+            tasks.iter().zip(&results).filter(|((t, _), _)| *t == d).map(|(_, r)| r).collect();
+        for (k, case) in groups.iter().flatten().enumerate() {
+            let (parameters, loads) = case_inputs(case, wheels)?;
+            let ensemble: Vec<WheelResult> = mine.iter().map(|r| r[k].clone()).collect();
+            let outputs = ensemble_outputs(&parameters, &loads, &ensemble)?;
             rows.push(case_row(case, &parameters, &outputs)?);
             progress(&case.name);
         }
     }
+    // Rows in the order of `cases`.
+    rows.sort_by_key(|r| cases.iter().position(|c| c.name == r.case));
     Ok(rows)
 }
 

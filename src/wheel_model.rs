@@ -161,6 +161,58 @@ pub struct WheelResult {
     pub pressure_profile: [f64; crate::model::PRESSURE_PROFILE_POINTS],
 }
 
+/// A packed and bonded wheel body, before calibration and dressing: what the dressings of one
+/// wheel and seed share (the packing depends on the designation, the geometry, the packing
+/// parameters and the seed only).
+#[derive(Debug, Clone)]
+pub struct PackedWheel {
+    /// Seed of this wheel.
+    pub seed: u64,
+    /// Bulk properties from the designation.
+    pub properties: WheelProperties,
+    /// The slice.
+    pub slice: Slice,
+    /// The sintered, bonded elements.
+    pub packing: packing::Packing,
+    /// Wall time of the packing and bonding [s].
+    pub build_s: f64,
+    /// The parameters the packing was made from.
+    inputs: (crate::parameters::WheelParameters, crate::parameters::GeometryParameters, crate::parameters::PackingParameters),
+}
+
+impl PackedWheel {
+    /// Packs and bonds wheel number `seed` of `parameters` (MODEL.md section 3).
+    pub fn pack(parameters: &ModelParameters, seed: u64) -> Result<Self> {
+        let properties = WheelProperties::from_parameters(&parameters.wheel)?;
+        let d_g = properties.mean_grain_diameter;
+        let slice = Slice::new(parameters, d_g)?;
+        let pack = &parameters.packing;
+        check_range("packing_margin_in_grains", pack.margin_in_grains, 0.5, 5.0)?;
+        check_range("bond_tolerance", pack.bond_tolerance, 0.0, 0.2)?;
+
+        // The undressed wheel: one grain beyond d_s / 2 (MODEL.md section 3).
+        let start = Instant::now();
+        let region = slice.region(d_g);
+        let packing = packing::sinter(&SinteringRequest {
+            region: &region,
+            sizes: GrainSizes { mean_diameter: d_g, half_range: properties.grain_size_half_range },
+            volume_fraction: properties.volume_fraction,
+            margin: pack.margin_in_grains * d_g,
+            bond_tolerance: pack.bond_tolerance,
+            seed,
+        })?;
+        let build_s = start.elapsed().as_secs_f64();
+        let inputs = (parameters.wheel.clone(), parameters.geometry.clone(), parameters.packing.clone());
+        Ok(Self { seed, properties, slice, packing, build_s, inputs })
+    }
+
+    /// Whether `parameters` ask for this packing (same designation, geometry and packing
+    /// parameters; the dressing, process and contact may differ).
+    pub fn serves(&self, parameters: &ModelParameters) -> bool {
+        self.inputs.0 == parameters.wheel && self.inputs.1 == parameters.geometry && self.inputs.2 == parameters.packing
+    }
+}
+
 /// A wheel body dressed and ready to be factorised: the stages before the solvers.
 #[derive(Debug, Clone)]
 pub struct DressedWheel {
@@ -179,26 +231,19 @@ pub struct DressedWheel {
 impl DressedWheel {
     /// Packs, bonds, calibrates and dresses wheel number `seed` of `parameters`.
     pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
-        let properties = WheelProperties::from_parameters(&parameters.wheel)?;
+        Self::from_packing(parameters, &PackedWheel::pack(parameters, seed)?)
+    }
+
+    /// Calibrates and dresses a packed wheel with the dressing of `parameters`; an error when
+    /// the packing was made from other wheel, geometry or packing parameters.
+    pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
+        if !packed.serves(parameters) {
+            return Err(Error::Solver(
+                "the packing was made from other wheel, geometry or packing parameters".into(),
+            ));
+        }
+        let PackedWheel { seed, properties, slice, packing: ref packed, build_s, .. } = *packed;
         let d_g = properties.mean_grain_diameter;
-        let slice = Slice::new(parameters, d_g)?;
-        let pack = &parameters.packing;
-        check_range("packing_margin_in_grains", pack.margin_in_grains, 0.5, 5.0)?;
-        check_range("bond_tolerance", pack.bond_tolerance, 0.0, 0.2)?;
-
-        // The undressed wheel: one grain beyond d_s / 2 (MODEL.md section 3).
-        let start = Instant::now();
-        let region = slice.region(d_g);
-        let packed = packing::sinter(&SinteringRequest {
-            region: &region,
-            sizes: GrainSizes { mean_diameter: d_g, half_range: properties.grain_size_half_range },
-            volume_fraction: properties.volume_fraction,
-            margin: pack.margin_in_grains * d_g,
-            bond_tolerance: pack.bond_tolerance,
-            seed,
-        })?;
-        let build_s = start.elapsed().as_secs_f64();
-
         let beams = calibration::lookup(properties.volume_fraction, properties.poisson_ratio)?;
         let material = BeamMaterial {
             young_modulus: beams.modulus_ratio * properties.young_modulus,
@@ -208,10 +253,10 @@ impl DressedWheel {
         let clamped = packed.positions.iter().zip(&packed.radii).map(|(p, r)| p.y - r < cut_plane).collect();
         let n_packed = packed.positions.len();
         let dressed_region = slice.region(0.0);
-        let report = body_report(parameters, &properties, &packed, &dressed_region, seed, n_packed, &beams, build_s);
+        let report = body_report(parameters, &properties, packed, &dressed_region, seed, n_packed, &beams, build_s);
         let mut body = Body::from_bonded_spheres(
-            packed.positions,
-            packed.radii,
+            packed.positions.clone(),
+            packed.radii.clone(),
             &packed.bonds,
             beams.radius_ratio,
             material,
@@ -267,7 +312,14 @@ impl WheelModel {
     /// Builds wheel number `seed` of `parameters`: packs, bonds, calibrates, dresses, factors
     /// the stiffness and solves the spun state.
     pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
-        let DressedWheel { properties, slice, body, dressing, report } = DressedWheel::build(parameters, seed)?;
+        Self::from_packing(parameters, &PackedWheel::pack(parameters, seed)?)
+    }
+
+    /// [`WheelModel::build`] from a packed wheel (shared by the dressings of one wheel and
+    /// seed): calibrates, dresses, factors and spins it.
+    pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
+        let seed = packed.seed;
+        let DressedWheel { properties, slice, body, dressing, report } = DressedWheel::from_packing(parameters, packed)?;
 
         let mut window: Vec<usize> = (0..dressing.grits.len())
             .filter(|&g| dressing.grits[g].peak.z.abs() <= WINDOW_HALF_LENGTH)
