@@ -412,10 +412,20 @@ impl WheelModel {
     /// The balanced state of this wheel under `loads` (static solver).
     pub fn solve(&mut self, parameters: &ModelParameters, loads: &Loads) -> Result<WheelResult> {
         let settings = self.contact_settings(parameters, loads)?;
-        let state = self.equilibrium(&settings)?;
+        let state = self.equilibrium(&settings, None)?;
         let stiffness = if settings.normal_force > 0.0 {
-            let plus = self.equilibrium(&ContactSettings { normal_force: settings.normal_force * (1.0 + STIFFNESS_STEP), ..settings })?;
-            let minus = self.equilibrium(&ContactSettings { normal_force: settings.normal_force * (1.0 - STIFFNESS_STEP), ..settings })?;
+            // The two neighbouring states start from the balanced one, scaled.
+            let mut forces = vec![0.0; self.candidates.len()];
+            for c in &state.contacts {
+                forces[c.candidate] = c.force;
+            }
+            let mut near = |factor: f64| {
+                let start: Vec<f64> = forces.iter().map(|f| f * factor).collect();
+                let near = ContactSettings { normal_force: settings.normal_force * factor, ..settings };
+                self.equilibrium(&near, Some(&start))
+            };
+            let plus = near(1.0 + STIFFNESS_STEP)?;
+            let minus = near(1.0 - STIFFNESS_STEP)?;
             2.0 * STIFFNESS_STEP * loads.normal_force / (minus.face - plus.face)
         } else {
             0.0
@@ -504,7 +514,7 @@ impl WheelModel {
     /// spin included: one more solve with the grit forces of the balanced state.
     pub fn loaded_displacement(&mut self, parameters: &ModelParameters, loads: &Loads) -> Result<Vec<f64>> {
         let settings = self.contact_settings(parameters, loads)?;
-        let state = self.equilibrium(&settings)?;
+        let state = self.equilibrium(&settings, None)?;
         let mut load = self.centrifugal.clone();
         for c in &state.contacts {
             let grit = &self.dressing.grits[self.window[c.candidate]];
@@ -514,9 +524,14 @@ impl WheelModel {
         self.solver.solve(&load)
     }
 
-    fn equilibrium(&mut self, settings: &ContactSettings) -> Result<Equilibrium> {
+    /// The balanced state for `settings`, the iteration starting from the grit forces
+    /// `start` (none: from no force).
+    fn equilibrium(&mut self, settings: &ContactSettings, start: Option<&[f64]>) -> Result<Equilibrium> {
         let mut compliance = WindowCompliance { columns: &self.columns };
-        let state = equilibrium::solve(&self.candidates, &mut compliance, settings)?;
+        let state = match start {
+            Some(forces) => equilibrium::solve_from(&self.candidates, &mut compliance, settings, forces)?,
+            None => equilibrium::solve(&self.candidates, &mut compliance, settings)?,
+        };
         let guard = WINDOW_HALF_LENGTH - WINDOW_GUARD;
         if let Some(c) = state.contacts.iter().find(|c| c.z.abs() > guard) {
             return Err(Error::OutOfRange {

@@ -11,7 +11,7 @@
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use super::law::{shaw_force, tip_overloaded};
+use super::law::{tip_overloaded, ShawLaw};
 use crate::error::{Error, Result};
 use crate::parameters::CuttingArcReading;
 
@@ -141,13 +141,32 @@ struct Reaction {
     peak_penetration: f64,
 }
 
-/// Solves the balanced state of `candidates` under `settings`.
+/// Solves the balanced state of `candidates` under `settings`, the iteration starting from
+/// no grit force.
 pub fn solve(
     candidates: &[Candidate],
     compliance: &mut dyn Compliance,
     settings: &ContactSettings,
 ) -> Result<Equilibrium> {
+    solve_from(candidates, compliance, settings, &vec![0.0; candidates.len()])
+}
+
+/// [`solve`] with the iteration starting from the grit forces `initial` (one per candidate,
+/// >= 0), e.g. a balanced state for a nearby load: the same balanced state to the tolerance,
+/// in fewer iterations.
+pub fn solve_from(
+    candidates: &[Candidate],
+    compliance: &mut dyn Compliance,
+    settings: &ContactSettings,
+    initial: &[f64],
+) -> Result<Equilibrium> {
     let n = candidates.len();
+    if initial.len() != n || !initial.iter().all(|f| f.is_finite() && *f >= 0.0) {
+        return Err(Error::Solver(format!(
+            "initial grit forces: {} finite values >= 0 expected, one per candidate ({n})",
+            initial.len()
+        )));
+    }
     let total = settings.normal_force;
     if !(total.is_finite() && total >= 0.0) {
         return Err(Error::out_of_range("normal_force_n", total, "0 <= value"));
@@ -165,7 +184,7 @@ pub fn solve(
             tip_overloaded: false,
         });
     }
-    let mut forces = vec![0.0; n];
+    let mut forces = initial.to_vec();
     let mut relaxation = 1.0;
     let mut previous_change = f64::INFINITY;
     let mut growing = 0;
@@ -289,6 +308,8 @@ pub struct ContactArc<'a> {
     candidates: &'a [Candidate],
     peaks: &'a Peaks,
     settings: &'a ContactSettings,
+    /// The grit law of these settings.
+    law: ShawLaw,
     /// Candidates on the finished side (z <= 0).
     finished: Vec<usize>,
     /// Candidates on the cutting arc (z > 0).
@@ -314,6 +335,7 @@ impl<'a> ContactArc<'a> {
             candidates,
             peaks,
             settings,
+            law: ShawLaw::new(settings.yield_stress, settings.force_ratio),
             finished,
             cutting,
             deepest_level: peaks.y[deepest],
@@ -342,7 +364,7 @@ impl<'a> ContactArc<'a> {
         let mut total = 0.0;
         for &i in &self.finished {
             let delta = self.peaks.y[i] - face;
-            let f = shaw_force(delta, self.candidates[i].sharpness, s.yield_stress, s.force_ratio);
+            let f = self.law.force(delta, self.candidates[i].sharpness);
             forces[i] = f;
             penetrations[i] = delta;
             total += f;
@@ -364,7 +386,7 @@ impl<'a> ContactArc<'a> {
                     0.0
                 };
                 let delta = base(k) + chip;
-                (shaw_force(delta, self.candidates[k].sharpness, s.yield_stress, s.force_ratio), delta)
+                (self.law.force(delta, self.candidates[k].sharpness), delta)
             } else {
                 (0.0, 0.0)
             };
@@ -400,32 +422,63 @@ fn react(candidates: &[Candidate], peaks: &Peaks, settings: &ContactSettings) ->
         high = low;
         low = arc.deepest_level - step;
     }
-    // Bisection to the resolution of f64: the total is monotone in the face level.
-    for _ in 0..200 {
+    // Shrink the bracket until the total matches the load to rounding, or, where the total
+    // jumps across it (a grit entering the band), to adjacent floats: the total is monotone in
+    // the face level. Regula falsi with the Illinois weighting (Dowell & Jarratt 1971)
+    // converges in a few evaluations where the total is smooth; a bisection step whenever
+    // three steps have not halved the bracket bounds the count where it is not.
+    let matched = 1e-13 * target;
+    // The excess of the total over the load at the bracket ends, and the weights of the
+    // interpolation (the excesses, halved by the Illinois rule).
+    let mut excess_low = arc.evaluate(low, &mut forces, &mut penetrations) - target;
+    let (mut weight_low, mut weight_high) = (excess_low, arc.evaluate(high, &mut forces, &mut penetrations) - target);
+    let (mut side, mut steps, mut checkpoint) = (0i8, 0u32, high - low);
+    for _ in 0..400 {
         let mid = 0.5 * (low + high);
-        if mid <= low || mid >= high {
+        if mid <= low || mid >= high || excess_low <= matched {
             break;
         }
-        if arc.evaluate(mid, &mut forces, &mut penetrations) >= target {
-            low = mid;
+        steps += 1;
+        let bisect = steps % 3 == 0 && high - low > 0.5 * checkpoint;
+        if steps % 3 == 0 {
+            checkpoint = high - low;
+        }
+        let secant = low + (high - low) * weight_low / (weight_low - weight_high);
+        let x = if !bisect && secant > low && secant < high { secant } else { mid };
+        let excess = arc.evaluate(x, &mut forces, &mut penetrations) - target;
+        if excess >= 0.0 {
+            low = x;
+            excess_low = excess;
+            weight_low = excess;
+            if side == 1 {
+                weight_high *= 0.5;
+            }
+            side = 1;
         } else {
-            high = mid;
+            high = x;
+            weight_high = excess;
+            if side == -1 {
+                weight_low *= 0.5;
+            }
+            side = -1;
         }
     }
     // The total can jump at a face level where a cutting-arc grit enters the band (it takes
     // its whole Eq. 16 force at once). Low and high are then one rounding apart and straddle
     // the jump; the balanced state engages the entering grits partly, so that the total is
     // the applied force (the set-valued reading of the discontinuous law). Where the total is
-    // continuous the two evaluations agree and the blend changes nothing.
+    // continuous the total at low matches the load and there is nothing to blend.
     let face = low;
     let total_low = arc.evaluate(face, &mut forces, &mut penetrations);
-    let mut forces_high = vec![0.0; n];
-    let mut penetrations_high = vec![0.0; n];
-    let total_high = arc.evaluate(high, &mut forces_high, &mut penetrations_high);
-    if total_low > total_high {
-        let share = ((target - total_high) / (total_low - total_high)).clamp(0.0, 1.0);
-        for (f, g) in forces.iter_mut().zip(&forces_high) {
-            *f = g + share * (*f - g);
+    if excess_low > matched {
+        let mut forces_high = vec![0.0; n];
+        let mut penetrations_high = vec![0.0; n];
+        let total_high = arc.evaluate(high, &mut forces_high, &mut penetrations_high);
+        if total_low > total_high {
+            let share = ((target - total_high) / (total_low - total_high)).clamp(0.0, 1.0);
+            for (f, g) in forces.iter_mut().zip(&forces_high) {
+                *f = g + share * (*f - g);
+            }
         }
     }
     let cutting_arc = (0..n).map(|i| peaks.z[i] > 0.0).collect();

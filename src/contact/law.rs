@@ -9,12 +9,35 @@ use crate::parameters::JohnsonCookState;
 /// = 2 rho_s delta - delta^2 [N]. Zero for delta <= 0; beyond delta = rho_s the contact radius
 /// stays rho_s (the tip model no longer holds: see [`tip_overloaded`]).
 pub fn shaw_force(delta: f64, sharpness: f64, yield_stress: f64, force_ratio: f64) -> f64 {
-    if delta <= 0.0 {
-        return 0.0;
+    ShawLaw::new(yield_stress, force_ratio).force(delta, sharpness)
+}
+
+/// [`shaw_force`] with the factors of one load case evaluated once (the contact iteration
+/// calls it many times per grit); the same value, bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShawLaw {
+    /// 3 sigma_y pi [Pa].
+    scale: f64,
+    /// sin(arctan mu) [-].
+    sine: f64,
+}
+
+impl ShawLaw {
+    /// The law for yield stress sigma_y [Pa] and force ratio mu [-].
+    pub fn new(yield_stress: f64, force_ratio: f64) -> Self {
+        Self { scale: 3.0 * yield_stress * std::f64::consts::PI, sine: force_ratio.atan().sin() }
     }
-    let d = delta.min(sharpness);
-    let contact_radius_sq = 2.0 * sharpness * d - d * d;
-    3.0 * yield_stress * std::f64::consts::PI * contact_radius_sq * force_ratio.atan().sin()
+
+    /// f_c for penetration delta of a tip of radius rho_s = `sharpness` [N].
+    #[inline]
+    pub fn force(&self, delta: f64, sharpness: f64) -> f64 {
+        if delta <= 0.0 {
+            return 0.0;
+        }
+        let d = delta.min(sharpness);
+        let contact_radius_sq = 2.0 * sharpness * d - d * d;
+        self.scale * contact_radius_sq * self.sine
+    }
 }
 
 /// d f_c / d delta of [`shaw_force`] [N/m]: 6 sigma_y pi (rho_s - delta) sin(arctan mu) inside
