@@ -14,6 +14,7 @@ use grinding_contact::{calibration, Error};
 use indicatif::{ProgressBar, ProgressStyle};
 
 mod bench;
+mod peer;
 mod plots;
 mod vtk;
 
@@ -109,6 +110,25 @@ enum Command {
         /// Also time one equilibrium with the explicit solver (slow).
         #[arg(long)]
         explicit: bool,
+        /// Write the figures as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+    },
+    /// Time a fixed number of undamped explicit steps on one wheel slice (one thread) and
+    /// optionally write the same run as LAMMPS bpm/rotational input (scripts/bench-peer).
+    Peer {
+        /// The validation case whose wheel slice is stepped.
+        #[arg(long, default_value = "A46I8V-M-10")]
+        case: String,
+        /// Number of time steps.
+        #[arg(long, default_value_t = 2000)]
+        steps: u64,
+        /// Write the LAMMPS data file and input into this directory.
+        #[arg(long)]
+        lammps: Option<PathBuf>,
+        /// Write the final element translations (id ux uy uz, m) to this file.
+        #[arg(long)]
+        displacement: Option<PathBuf>,
         /// Write the figures as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -271,6 +291,16 @@ fn run(command: Command) -> Result<(), String> {
         Command::Bench { case, explicit, json } => {
             let figures = bench::bench_wheel(&case, explicit)?;
             bench::print(&figures);
+            if let Some(path) = json {
+                write_json(&path, &figures)?;
+            }
+        }
+        Command::Peer { case, steps, lammps, displacement, json } => {
+            let figures = peer::run(&case, steps, lammps.as_deref(), displacement.as_deref())?;
+            peer::print(&figures);
+            if let Some(dir) = &lammps {
+                println!("wrote {} and {}", dir.join(peer::DATA_FILE).display(), dir.join(peer::INPUT_FILE).display());
+            }
             if let Some(path) = json {
                 write_json(&path, &figures)?;
             }
