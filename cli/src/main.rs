@@ -299,7 +299,9 @@ fn run(command: Command) -> Result<(), String> {
             let figures = peer::run(&case, steps, lammps.as_deref(), displacement.as_deref())?;
             peer::print(&figures);
             if let Some(dir) = &lammps {
-                println!("wrote {} and {}", dir.join(peer::DATA_FILE).display(), dir.join(peer::INPUT_FILE).display());
+                for files in [peer::PER_BEAM, peer::ONE_TYPE] {
+                    println!("wrote {} (with {} and {})", dir.join(files.input).display(), files.data, files.coefficients);
+                }
             }
             if let Some(path) = json {
                 write_json(&path, &figures)?;

@@ -7,7 +7,8 @@
 //! same body, load, time step and step count are written as a LAMMPS data file and input for
 //! `atom_style bpm/sphere` with `bond_style bpm/rotational`, one bond type per beam with the
 //! stiffnesses that make the linearised bpm/rotational bond the Euler-Bernoulli beam:
-//! k_r = E A / L, k_s = 12 E I / L³, k_b = E I / L, k_t = G J / L.
+//! k_r = E A / L, k_s = 12 E I / L³, k_b = E I / L, k_t = G J / L; and the same run with one
+//! bond type of the mean stiffnesses (LAMMPS's cheapest case, not quite the same system).
 //! Figures are printed and written, never asserted.
 
 use std::fmt::Write as _;
@@ -20,15 +21,33 @@ use grinding_contact::validation;
 use grinding_contact::wheel_model::DressedWheel;
 use serde::Serialize;
 
-/// Name of the LAMMPS data file written into the `--lammps` directory.
-pub const DATA_FILE: &str = "wheel.data";
-/// Name of the LAMMPS input written into the `--lammps` directory.
-pub const INPUT_FILE: &str = "in.peer";
-/// Name of the bond coefficients (one `bond_coeff` per beam) the input includes. Not in the
-/// data file: bond_style bpm/rotational cannot be set before the box exists.
-pub const BOND_COEFFS_FILE: &str = "bond_coeffs.in";
-/// Name of the dump of the final positions that the LAMMPS input writes (its working directory).
-pub const FINAL_DUMP: &str = "final.dump";
+/// One set of LAMMPS files written into the `--lammps` directory.
+#[derive(Debug, Clone, Copy)]
+pub struct LammpsFiles {
+    /// The data file (atoms and bonds).
+    pub data: &'static str,
+    /// The bond coefficients the input includes (one `bond_coeff` per bond type). Not in the
+    /// data file: bond_style bpm/rotational cannot be set before the box exists.
+    pub coefficients: &'static str,
+    /// The input.
+    pub input: &'static str,
+    /// The dump of the final positions that the input writes (in its working directory).
+    pub dump: &'static str,
+}
+
+/// The same run with one bond type per beam, each with that beam's stiffnesses: the same
+/// system as this project's.
+pub const PER_BEAM: LammpsFiles =
+    LammpsFiles { data: "wheel.data", coefficients: "bond_coeffs.in", input: "in.peer", dump: "final.dump" };
+
+/// The same run with one bond type for all beams, of the mean stiffnesses: not the same
+/// system, but LAMMPS's cheapest case (no per-type coefficient look-up spread over memory).
+pub const ONE_TYPE: LammpsFiles = LammpsFiles {
+    data: "wheel-one-type.data",
+    coefficients: "bond_coeffs-one-type.in",
+    input: "in.peer-one-type",
+    dump: "final-one-type.dump",
+};
 
 /// Critical strain (and rotation, rad) of the exported bonds: far beyond anything the small
 /// load reaches, so that no bond breaks; finite, because LAMMPS derives its communication
@@ -84,9 +103,11 @@ pub fn run(
     if let Some(dir) = lammps_dir {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let title = format!("GrindingContact {} seed {seed}", case.name);
-        write_file(&dir.join(DATA_FILE), &lammps_data(body, &title))?;
-        write_file(&dir.join(BOND_COEFFS_FILE), &lammps_bond_coeffs(body)?)?;
-        write_file(&dir.join(INPUT_FILE), &lammps_input(&title, body, dt, steps, acceleration))?;
+        for (files, one_type) in [(PER_BEAM, false), (ONE_TYPE, true)] {
+            write_file(&dir.join(files.data), &lammps_data(body, &title, one_type))?;
+            write_file(&dir.join(files.coefficients), &lammps_bond_coeffs(body, one_type)?)?;
+            write_file(&dir.join(files.input), &lammps_input(&title, body, &files, dt, steps, acceleration))?;
+        }
     }
 
     let mut load = ConstantLoad(body_load(body, acceleration));
@@ -163,10 +184,10 @@ fn write_file(path: &Path, text: &str) -> Result<(), String> {
 }
 
 /// The LAMMPS data file (SI units, atom_style bpm/sphere): atom type 1 free, 2 clamped; one bond
-/// type per beam. Atoms: id molecule type diameter density x y z, with diameter 2 R and density
+/// type per beam, or one for all with `one_type`. Atoms: id molecule type diameter density x y z, with diameter 2 R and density
 /// m / (4/3 π R³), so that LAMMPS's mass and inertia (2/5 m R²) are this body's. Numbers in
 /// shortest round-trip form, so that LAMMPS starts from this body's positions exactly.
-fn lammps_data(body: &Body, title: &str) -> String {
+fn lammps_data(body: &Body, title: &str, one_type: bool) -> String {
     let n = body.len();
     let mut lower = [f64::INFINITY; 3];
     let mut upper = [f64::NEG_INFINITY; 3];
@@ -179,7 +200,8 @@ fn lammps_data(body: &Body, title: &str) -> String {
     let mut text = String::new();
     // Writing into a String cannot fail: the results of writeln! are ignored below.
     let _ = writeln!(text, "{title}: wheel slice for LAMMPS bpm/rotational (SI units)\n");
-    let _ = writeln!(text, "{n} atoms\n2 atom types\n{} bonds\n{} bond types\n", body.beams.len(), body.beams.len());
+    let bond_types = if one_type { 1 } else { body.beams.len() };
+    let _ = writeln!(text, "{n} atoms\n2 atom types\n{} bonds\n{bond_types} bond types\n", body.beams.len());
     for (d, axis) in ["x", "y", "z"].iter().enumerate() {
         let margin = 0.1 * (upper[d] - lower[d]);
         let _ = writeln!(text, "{:e} {:e} {axis}lo {axis}hi", lower[d] - margin, upper[d] + margin);
@@ -194,33 +216,41 @@ fn lammps_data(body: &Body, title: &str) -> String {
     }
     let _ = writeln!(text, "\nBonds\n");
     for (index, beam) in body.beams.iter().enumerate() {
-        let _ = writeln!(text, "{} {} {} {}", index + 1, index + 1, beam.a + 1, beam.b + 1);
+        let kind = if one_type { 1 } else { index + 1 };
+        let _ = writeln!(text, "{} {kind} {} {}", index + 1, beam.a + 1, beam.b + 1);
     }
     text
 }
 
-/// One `bond_coeff` per beam, in bpm/rotational order: k_r k_s k_t k_b F_r,c F_s,c τ_t,c τ_b,c
-/// γ_n γ_s γ_r γ_t. The linearised bpm/rotational bond is the Euler-Bernoulli beam with
-/// k_r = E A / L, k_s = 12 E I / L³, k_t = G J / L, k_b = E I / L (docs/BENCHMARKS.md); the
-/// critical loads are those of [`CRITICAL_STRAIN`], the dampings zero.
-fn lammps_bond_coeffs(body: &Body) -> Result<String, String> {
-    let mut text = String::new();
-    for (index, beam) in body.beams.iter().enumerate() {
+/// One `bond_coeff` per beam (or, with `one_type`, one of the beams' mean coefficients), in
+/// bpm/rotational order: k_r k_s k_t k_b F_r,c F_s,c τ_t,c τ_b,c γ_n γ_s γ_r γ_t. The linearised
+/// bpm/rotational bond is the Euler-Bernoulli beam with k_r = E A / L, k_s = 12 E I / L³,
+/// k_t = G J / L, k_b = E I / L (docs/BENCHMARKS.md); the critical loads are those of
+/// [`CRITICAL_STRAIN`], the dampings zero.
+fn lammps_bond_coeffs(body: &Body, one_type: bool) -> Result<String, String> {
+    let mut rows = Vec::with_capacity(body.beams.len());
+    for beam in &body.beams {
         let s = BeamStiffness::of_beam(beam, &body.material).map_err(|e| e.to_string())?;
         let l = beam.length;
         // bending_far = 2 E I / L.
         let (kr, ks, kt, kb) = (s.axial, s.shear, s.torsion, 0.5 * s.bending_far);
         let c = CRITICAL_STRAIN;
+        rows.push([kr, ks, kt, kb, kr * c * l, ks * c * l, kt * c, kb * c]);
+    }
+    if one_type {
+        let mut mean = [0.0; 8];
+        for row in &rows {
+            for (m, value) in mean.iter_mut().zip(row) {
+                *m += value / rows.len() as f64;
+            }
+        }
+        rows = vec![mean];
+    }
+    let mut text = String::new();
+    for (index, row) in rows.iter().enumerate() {
+        let values: Vec<String> = row.iter().map(|v| format!("{v:e}")).collect();
         // Writing into a String cannot fail.
-        let _ = writeln!(
-            text,
-            "bond_coeff {} {kr:e} {ks:e} {kt:e} {kb:e} {:e} {:e} {:e} {:e} 0 0 0 0",
-            index + 1,
-            kr * c * l,
-            ks * c * l,
-            kt * c,
-            kb * c
-        );
+        let _ = writeln!(text, "bond_coeff {} {} 0 0 0 0", index + 1, values.join(" "));
     }
     Ok(text)
 }
@@ -230,7 +260,7 @@ fn lammps_bond_coeffs(body: &Body) -> Result<String, String> {
 /// at all, a uniform acceleration `acceleration` along +y on the free ones (fix gravity), the
 /// given time step and step count, thermo output at the start and end only, and the final
 /// positions dumped after the timed run.
-fn lammps_input(title: &str, body: &Body, dt: f64, steps: u64, acceleration: f64) -> String {
+fn lammps_input(title: &str, body: &Body, files: &LammpsFiles, dt: f64, steps: u64, acceleration: f64) -> String {
     let mean_diameter = 2.0 * body.radii.iter().sum::<f64>() / body.len().max(1) as f64;
     format!(
         "# {title}: written by `grindcontact peer` (scripts/bench-peer)\n\
@@ -242,9 +272,9 @@ fn lammps_input(title: &str, body: &Body, dt: f64, steps: u64, acceleration: f64
          comm_modify     vel yes\n\
          special_bonds   lj 0.0 1.0 1.0 coul 1.0 1.0 1.0\n\
          pair_style      none\n\
-         read_data       {DATA_FILE}\n\
+         read_data       {data}\n\
          bond_style      bpm/rotational break no smooth no\n\
-         include         {BOND_COEFFS_FILE}\n\
+         include         {coefficients}\n\
          # Spatial sorting of the atoms for cache locality (off by default without a pair cutoff).\n\
          atom_modify     sort 1000 {mean_diameter:e}\n\
          group           free type 1\n\
@@ -258,7 +288,10 @@ fn lammps_input(title: &str, body: &Body, dt: f64, steps: u64, acceleration: f64
          thermo_style    custom step ke\n\
          thermo          {steps}\n\
          run             {steps}\n\
-         write_dump      free custom {FINAL_DUMP} id x y z modify format float %.17g\n",
+         write_dump      free custom {dump} id x y z modify format float %.17g\n",
         skin = 0.1 * mean_diameter,
+        data = files.data,
+        coefficients = files.coefficients,
+        dump = files.dump,
     )
 }
