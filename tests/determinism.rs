@@ -30,3 +30,29 @@ fn the_same_loads_give_the_same_outputs_whatever_was_solved_before() {
     model.solve(&other).unwrap();
     assert_eq!(model.solve(&loads).unwrap(), first);
 }
+
+/// The explicit solver's beam loop runs on the rayon pool: 200 steps of a wheel body under its
+/// own weight, scaled up, give the same displacements with 1 and 2 threads.
+#[test]
+fn explicit_steps_are_identical_with_one_and_two_threads() {
+    use grinding_contact::solvers::{ConstantLoad, ExplicitSettings, ExplicitSolver};
+    use grinding_contact::wheel_model::DressedWheel;
+    let case = validation::case("A46I8V-M-10").unwrap();
+    let (parameters, _) = validation::parameters_for_case(&case).unwrap();
+    let wheel = DressedWheel::build(&parameters, 3).unwrap();
+    let mut load = vec![0.0; wheel.body.dofs()];
+    for (i, m) in wheel.body.masses.iter().enumerate() {
+        load[6 * i + 1] = -1e4 * m;
+    }
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let settings = ExplicitSettings { max_steps: 200, tolerance: 1e-300, ..Default::default() };
+            let mut solver = ExplicitSolver::new(&wheel.body, settings).unwrap();
+            solver.run(&mut ConstantLoad(load.clone()), None).unwrap().displacement
+        })
+    };
+    let (one, two) = (run(1), run(2));
+    assert!(one.iter().any(|u| *u != 0.0));
+    assert!(one.iter().zip(&two).all(|(a, b)| a.to_bits() == b.to_bits()));
+}

@@ -21,10 +21,16 @@ use std::time::Instant;
 use super::{check_dof_vector, BeamNetwork};
 use crate::body::beam::global_stiffness;
 use crate::body::{Body, DOFS_PER_ELEMENT};
+use rayon::prelude::*;
+
 use crate::error::{check_positive, check_range, Error, Result};
 
+/// DOFs per task of the per-DOF loops of a time step: fixed, so that the balance sums run in
+/// the same order whatever the thread count.
+const DOFS_PER_TASK: usize = 6 * 1024;
+
 /// Loads applied by the caller at every step (e.g. the contact model, with its own state).
-pub trait ExternalLoad {
+pub trait ExternalLoad: Send {
     /// Writes the external generalized forces (6 per element, overwrite `out`) for the current
     /// displacement and velocity; may advance its own internal state by `dt`.
     /// The velocity passed is the half-step velocity v(t - Δt/2) of velocity Verlet; the
@@ -218,8 +224,18 @@ impl ExplicitSolver {
     }
 
     /// Integrates from `initial` displacements (zero when `None`; clamped entries set to 0)
-    /// and zero velocity until balanced or `max_steps`.
+    /// and zero velocity until balanced or `max_steps`. The time loop runs on a thread of the
+    /// rayon pool, so that the beam loop of every step is shared out without a hand-over from
+    /// the caller's thread (same results with any number of threads).
     pub fn run(
+        &mut self,
+        load: &mut dyn ExternalLoad,
+        initial: Option<&[f64]>,
+    ) -> Result<ExplicitOutcome> {
+        rayon::scope(|_| self.run_on_this_thread(load, initial))
+    }
+
+    fn run_on_this_thread(
         &mut self,
         load: &mut dyn ExternalLoad,
         initial: Option<&[f64]>,
@@ -249,32 +265,54 @@ impl ExplicitSolver {
 
         load.forces(&self.displacement, &self.velocity, 0.0, &mut self.external);
         check_external(&self.external, dofs)?;
-        self.network.apply(&self.displacement, &mut self.internal);
+        self.network.apply_parallel(&self.displacement, &mut self.internal);
         let mut norms = self.norms();
         let start = Instant::now();
         let mut steps = 0u64;
         let mut converged = norms.balanced(ke_tolerance, settings.tolerance) && load.settled();
         while !converged && steps < settings.max_steps {
             // First half kick (damping explicit) and drift.
-            for i in 0..dofs {
-                let w = self.inverse_mass[i];
-                let v = self.velocity[i];
-                let v_half = v + half * ((self.external[i] - self.internal[i]) * w - damping * v);
-                self.velocity[i] = v_half;
-                self.displacement[i] += dt * v_half;
-            }
+            self.velocity
+                .par_chunks_mut(DOFS_PER_TASK)
+                .zip(self.displacement.par_chunks_mut(DOFS_PER_TASK))
+                .zip(self.external.par_chunks(DOFS_PER_TASK))
+                .zip(self.internal.par_chunks(DOFS_PER_TASK))
+                .zip(self.inverse_mass.par_chunks(DOFS_PER_TASK))
+                .for_each(|((((velocity, displacement), external), internal), inverse_mass)| {
+                    for i in 0..velocity.len() {
+                        let (w, v) = (inverse_mass[i], velocity[i]);
+                        let v_half = v + half * ((external[i] - internal[i]) * w - damping * v);
+                        velocity[i] = v_half;
+                        displacement[i] += dt * v_half;
+                    }
+                });
             load.forces(&self.displacement, &self.velocity, dt, &mut self.external);
-            self.network.apply(&self.displacement, &mut self.internal);
+            self.network.apply_parallel(&self.displacement, &mut self.internal);
             // Second half kick, damping implicit: v (1 + c Δt/2) = v_half + Δt/2 r / m.
-            // The balance sums are gathered in the same pass.
+            // The balance sums are gathered in the same pass, per task, then added in task
+            // order (the same sums whatever the thread count).
             let implicit = 1.0 / (1.0 + half * damping);
+            let partial: Vec<Norms> = self
+                .velocity
+                .par_chunks_mut(DOFS_PER_TASK)
+                .zip(self.displacement.par_chunks(DOFS_PER_TASK))
+                .zip(self.external.par_chunks(DOFS_PER_TASK))
+                .zip(self.internal.par_chunks(DOFS_PER_TASK))
+                .zip(self.mass.par_chunks(DOFS_PER_TASK).zip(self.inverse_mass.par_chunks(DOFS_PER_TASK)))
+                .map(|((((velocity, displacement), external), internal), (mass, inverse_mass))| {
+                    let mut norms = Norms::default();
+                    for i in 0..velocity.len() {
+                        let (k, f) = (internal[i], external[i]);
+                        let v = (velocity[i] + half * (f - k) * inverse_mass[i]) * implicit;
+                        velocity[i] = v;
+                        norms.add(mass[i], displacement[i], v, k, f);
+                    }
+                    norms
+                })
+                .collect();
             norms = Norms::default();
-            for i in 0..dofs {
-                let (m, w) = (self.mass[i], self.inverse_mass[i]);
-                let (k, f) = (self.internal[i], self.external[i]);
-                let v = (self.velocity[i] + half * (f - k) * w) * implicit;
-                self.velocity[i] = v;
-                norms.add(m, self.displacement[i], v, k, f);
+            for part in &partial {
+                norms.merge(part);
             }
             steps += 1;
             if settings.fundamental_angular_frequency.is_none() && norms.modal_mass > 0.0 {
@@ -349,6 +387,16 @@ impl Norms {
         self.kinetic += 0.5 * m * v * v;
         self.work += u * k * free;
         self.modal_mass += m * u * u;
+    }
+
+    /// Adds the sums of another set of DOFs.
+    fn merge(&mut self, other: &Norms) {
+        self.residual_squared += other.residual_squared;
+        self.external_squared += other.external_squared;
+        self.internal_squared += other.internal_squared;
+        self.kinetic += other.kinetic;
+        self.work += other.work;
+        self.modal_mass += other.modal_mass;
     }
 
     fn residual(&self) -> f64 {
