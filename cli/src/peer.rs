@@ -71,7 +71,7 @@ pub struct PeerRun {
     pub body_acceleration_m_per_s2: f64,
     pub steps: u64,
     pub seconds: f64,
-    /// CPU time of the thread that stepped, over the same run [s] (`None` without procfs).
+    /// CPU time of the process over the same run, all threads [s] (`None` if unknown).
     pub cpu_seconds: Option<f64>,
     pub bond_updates_per_s: f64,
     /// Largest translation of an element after the run [m].
@@ -121,9 +121,9 @@ pub fn run(
     }
 
     let mut load = ConstantLoad(body_load(body, acceleration));
-    let cpu_start = thread_cpu_seconds();
+    let cpu_start = process_cpu_seconds();
     let outcome = solver.run(&mut load, None).map_err(err)?;
-    let cpu_seconds = thread_cpu_seconds()
+    let cpu_seconds = process_cpu_seconds()
         .zip(cpu_start)
         .map(|(end, start)| end - start);
     let translations = |i: usize| {
@@ -180,12 +180,16 @@ pub fn print(r: &PeerRun) {
     );
 }
 
-/// CPU time of the calling thread so far [s], from /proc/thread-self/schedstat (its first
-/// field is the time on a CPU in ns); `None` where that file does not exist.
-fn thread_cpu_seconds() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let nanoseconds: f64 = text.split_whitespace().next()?.parse().ok()?;
-    Some(nanoseconds * 1e-9)
+/// CPU time of this process so far, user and system, all threads [s] (the solver's time loop
+/// runs on a rayon worker, not on the calling thread); `None` if getrusage fails.
+fn process_cpu_seconds() -> Option<f64> {
+    // SAFETY: getrusage writes one rusage struct into the zeroed value we own.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut usage) } != 0 {
+        return None;
+    }
+    let seconds = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    Some(seconds(usage.ru_utime) + seconds(usage.ru_stime))
 }
 
 /// Force m a along +y on every free element (none on the clamped ones), 6 per element.
