@@ -343,6 +343,19 @@ impl<'a> ContactArc<'a> {
         })
     }
 
+    /// Drops the grits that carry nothing at any face level at or above `lowest_face`: on the
+    /// finished side the peaks at or below it, on the cutting arc those never in the band
+    /// there. [`ContactArc::evaluate`] then leaves their entries as they are (zero them).
+    pub fn keep_reachable(&mut self, lowest_face: f64) {
+        let peaks = self.peaks;
+        self.finished.retain(|&i| peaks.y[i] > lowest_face);
+        let (reading, a_e, deepest) = (self.settings.cutting_arc, self.settings.effective_depth, self.deepest_level);
+        self.cutting.retain(|&k| match reading {
+            CuttingArcReading::DeepestTip => deepest - peaks.y[k] < a_e,
+            CuttingArcReading::WorkpieceFace => lowest_face - peaks.y[k] < a_e,
+        });
+    }
+
     /// Loaded level of the deepest finished-side peak [m].
     pub fn deepest_level(&self) -> f64 {
         self.deepest_level
@@ -400,7 +413,7 @@ impl<'a> ContactArc<'a> {
 
 fn react(candidates: &[Candidate], peaks: &Peaks, settings: &ContactSettings) -> Result<Reaction> {
     let n = candidates.len();
-    let arc = ContactArc::new(candidates, peaks, settings)?;
+    let mut arc = ContactArc::new(candidates, peaks, settings)?;
     let mut forces = vec![0.0; n];
     let mut penetrations = vec![0.0; n];
     let target = settings.normal_force;
@@ -427,6 +440,10 @@ fn react(candidates: &[Candidate], peaks: &Peaks, settings: &ContactSettings) ->
     // the face level. Regula falsi with the Illinois weighting (Dowell & Jarratt 1971)
     // converges in a few evaluations where the total is smooth; a bisection step whenever
     // three steps have not halved the bracket bounds the count where it is not.
+    // Only the grits that can touch at a face level in [low, high] need evaluating.
+    arc.keep_reachable(low);
+    forces.fill(0.0);
+    penetrations.fill(0.0);
     let matched = 1e-13 * target;
     // The excess of the total over the load at the bracket ends, and the weights of the
     // interpolation (the excesses, halved by the Illinois rule).
