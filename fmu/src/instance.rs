@@ -158,6 +158,10 @@ pub struct Instance {
     outputs: Option<ContactOutputs>,
     /// Whether `outputs` is stale (parameters or inputs changed in initialisation mode).
     dirty: bool,
+    /// The loads `outputs` were solved for, with the model's parameters (None: unknown). A
+    /// step whose inputs were set to the values they had is not solved again: the outputs are
+    /// a pure function of the parameters and the loads.
+    solved_for: Option<Loads>,
     /// Strings returned by fmi2GetString, valid until the next call.
     strings: Vec<CString>,
 }
@@ -222,6 +226,7 @@ impl Instance {
             stop_time: None,
             model: None,
             outputs: None,
+            solved_for: None,
             dirty: true,
             strings: Vec::new(),
         }
@@ -331,11 +336,13 @@ impl Instance {
             self.model = Some(model);
             self.dirty = true;
         }
-        if self.dirty || self.outputs.is_none() {
+        let current = !needs_build && self.outputs.is_some() && self.solved_for == Some(self.loads);
+        if !current && (self.dirty || self.outputs.is_none()) {
             let outputs = self.solve()?;
             self.outputs = Some(outputs);
-            self.dirty = false;
+            self.solved_for = Some(self.loads);
         }
+        self.dirty = false;
         Ok(())
     }
 
@@ -459,6 +466,7 @@ impl Instance {
         self.start_time = 0.0;
         self.stop_time = None;
         self.outputs = None;
+        self.solved_for = None;
         self.dirty = true;
         self.log(status::OK, category::EVENTS, "reset");
         status::OK
@@ -658,6 +666,7 @@ impl Instance {
         self.start_time = f64::from_bits(d.start_time_bits);
         self.stop_time = d.stop_time_bits.map(f64::from_bits);
         self.outputs = d.outputs.clone();
+        self.solved_for = None;
         self.dirty = d.outputs_stale || self.outputs.is_none();
         self.log(status::OK, category::EVENTS, &format!("FMU state restored at t = {}", self.time));
     }
