@@ -161,6 +161,23 @@ pub struct WheelResult {
     pub pressure_profile: [f64; crate::model::PRESSURE_PROFILE_POINTS],
 }
 
+/// Wall times of the stages of one wheel's build [s] (`grindcontact bench`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct BuildTimes {
+    /// Packing and bonding.
+    pub pack_s: f64,
+    /// Calibration table lookup.
+    pub lookup_s: f64,
+    /// Body from the bonded spheres, dressing, masses.
+    pub dress_s: f64,
+    /// Assembly, ordering and numeric factorisation of K (window last), trailing block.
+    pub factor_s: f64,
+    /// Spun state (one solve).
+    pub spin_s: f64,
+    /// Compliance columns of the window grits from the trailing block.
+    pub window_s: f64,
+}
+
 /// A packed and bonded wheel body, before calibration and dressing: what the dressings of one
 /// wheel and seed share (the packing depends on the designation, the geometry, the packing
 /// parameters and the seed only).
@@ -226,6 +243,8 @@ pub struct DressedWheel {
     pub dressing: DressingOutcome,
     /// What the packing built.
     pub report: BodyReport,
+    /// Wall times of the stages so far.
+    pub times: BuildTimes,
 }
 
 impl DressedWheel {
@@ -244,7 +263,10 @@ impl DressedWheel {
         }
         let PackedWheel { seed, properties, slice, packing: ref packed, build_s, .. } = *packed;
         let d_g = properties.mean_grain_diameter;
+        let start = Instant::now();
         let beams = calibration::lookup(properties.volume_fraction, properties.poisson_ratio)?;
+        let lookup_s = start.elapsed().as_secs_f64();
+        let start = Instant::now();
         let material = BeamMaterial {
             young_modulus: beams.modulus_ratio * properties.young_modulus,
             poisson_ratio: properties.poisson_ratio,
@@ -274,7 +296,8 @@ impl DressedWheel {
             seed,
         )?;
         body.distribute_mass(properties.density * slice.volume());
-        Ok(Self { properties, slice, body, dressing, report })
+        let times = BuildTimes { pack_s: build_s, lookup_s, dress_s: start.elapsed().as_secs_f64(), ..BuildTimes::default() };
+        Ok(Self { properties, slice, body, dressing, report, times })
     }
 }
 
@@ -306,6 +329,8 @@ pub struct WheelModel {
     solver: std::sync::Arc<StaticSolver>,
     /// The compliance column of every window grit (from the factor's trailing block).
     columns: Vec<GritColumn>,
+    /// Wall times of the build's stages.
+    pub times: BuildTimes,
 }
 
 impl WheelModel {
@@ -319,7 +344,7 @@ impl WheelModel {
     /// seed): calibrates, dresses, factors and spins it.
     pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
         let seed = packed.seed;
-        let DressedWheel { properties, slice, body, dressing, report } = DressedWheel::from_packing(parameters, packed)?;
+        let DressedWheel { properties, slice, body, dressing, report, mut times } = DressedWheel::from_packing(parameters, packed)?;
 
         let mut window: Vec<usize> = (0..dressing.grits.len())
             .filter(|&g| dressing.grits[g].peak.z.abs() <= WINDOW_HALF_LENGTH)
@@ -334,7 +359,9 @@ impl WheelModel {
                 window_elements.push(element);
             }
         }
+        let start = Instant::now();
         let solver = StaticSolver::with_window(&body, &window_elements)?;
+        times.factor_s = start.elapsed().as_secs_f64();
 
         // Spun state (Eq. 23): f = m omega^2 r, radial from the wheel axis.
         let omega = law::wheel_angular_speed(parameters.process.cutting_speed, 2.0 * slice.radius);
@@ -344,7 +371,9 @@ impl WheelModel {
             let f = m * omega * omega * radial;
             centrifugal[DOFS_PER_ELEMENT * i..DOFS_PER_ELEMENT * i + 3].copy_from_slice(f.as_slice());
         }
+        let start = Instant::now();
         let spin = solver.solve(&centrifugal)?;
+        times.spin_s = start.elapsed().as_secs_f64();
 
         let mut spin_deflection = 0.0f64;
         let candidates: Vec<Candidate> = window
@@ -356,7 +385,9 @@ impl WheelModel {
                 Candidate { peak: grit.peak + moved, depth: grit.depth, sharpness: grit.sharpness }
             })
             .collect();
+        let start = Instant::now();
         let columns = window_columns(&solver, &dressing.grits, &window)?;
+        times.window_s = start.elapsed().as_secs_f64();
         Ok(Self {
             seed,
             properties,
@@ -371,6 +402,7 @@ impl WheelModel {
             spin,
             solver: std::sync::Arc::new(solver),
             columns,
+            times,
         })
     }
 

@@ -6,7 +6,7 @@ use std::time::Instant;
 use grinding_contact::model::ContactModel;
 use grinding_contact::solvers::{ConstantLoad, ExplicitSettings, ExplicitSolver};
 use grinding_contact::validation;
-use grinding_contact::wheel_model::WheelModel;
+use grinding_contact::wheel_model::{BuildTimes, WheelModel};
 use serde::Serialize;
 
 /// Time steps of the explicit throughput measurement.
@@ -19,7 +19,9 @@ pub struct WheelBench {
     pub case: String,
     pub n_elements: usize,
     pub n_beams: usize,
-    pub pack_bond_s: f64,
+    pub window_grits: usize,
+    /// Stage times of the build [s].
+    pub stages: BuildTimes,
     pub build_s: f64,
     pub factor_assembly_s: f64,
     pub factor_symbolic_s: f64,
@@ -28,14 +30,17 @@ pub struct WheelBench {
     pub factor_mib: f64,
     pub free_dofs: usize,
     pub peak_rss_mib: f64,
+    /// One static solve of the case's loads: the balanced state and the two states of the
+    /// stiffness secant, first time and again [s].
     pub equilibrium_cold_s: f64,
     pub equilibrium_warm_s: f64,
     pub explicit_time_step_s: f64,
-    pub explicit_steps_per_s: f64,
     pub explicit_bond_updates_per_s: f64,
+    pub explicit_bond_updates_per_s_two_threads: f64,
     pub explicit_equilibrium_s: Option<f64>,
     pub explicit_equilibrium_steps: Option<u64>,
     pub explicit_over_static: Option<f64>,
+    pub explicit_over_static_with_factorisation: Option<f64>,
     pub ensemble_build_and_solve_s: f64,
 }
 
@@ -49,6 +54,19 @@ pub fn peak_rss_mib() -> f64 {
         .and_then(|kb| kb.parse::<f64>().ok())
         .map(|kb| kb / 1024.0)
         .unwrap_or(f64::NAN)
+}
+
+/// Bond updates per second of [`THROUGHPUT_STEPS`] explicit steps under the centrifugal
+/// load, on a rayon pool of `threads`.
+fn explicit_throughput(wheel: &WheelModel, threads: usize) -> Result<(f64, f64), String> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
+    pool.install(|| {
+        let settings = ExplicitSettings { max_steps: THROUGHPUT_STEPS, tolerance: 1e-300, ..Default::default() };
+        let mut explicit = ExplicitSolver::new(&wheel.body, settings).map_err(|e| e.to_string())?;
+        let mut load = ConstantLoad(wheel.centrifugal_load().to_vec());
+        let outcome = explicit.run(&mut load, None).map_err(|e| e.to_string())?;
+        Ok((explicit.stable_time_step(), outcome.bond_updates_per_second))
+    })
 }
 
 /// Measures one wheel on the validation case `case_name`.
@@ -69,18 +87,18 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
     wheel.solve(&parameters, &loads).map_err(err)?;
     let equilibrium_warm_s = start.elapsed().as_secs_f64();
 
-    let settings = ExplicitSettings { max_steps: THROUGHPUT_STEPS, tolerance: 1e-300, ..Default::default() };
-    let mut explicit = ExplicitSolver::new(&wheel.body, settings).map_err(err)?;
-    let mut load = ConstantLoad(wheel.centrifugal_load().to_vec());
-    let outcome = explicit.run(&mut load, None).map_err(err)?;
-    let (explicit_equilibrium_s, explicit_equilibrium_steps, explicit_over_static) = if explicit_equilibrium {
+    let (explicit_time_step_s, explicit_bond_updates_per_s) = explicit_throughput(&wheel, 1)?;
+    let (_, explicit_bond_updates_per_s_two_threads) = explicit_throughput(&wheel, 2)?;
+    let (explicit_equilibrium_s, explicit_equilibrium_steps) = if explicit_equilibrium {
         let start = Instant::now();
         let (_, outcome) = wheel.solve_explicit(&parameters, &loads).map_err(err)?;
-        let seconds = start.elapsed().as_secs_f64();
-        (Some(seconds), Some(outcome.steps), Some(seconds / equilibrium_cold_s))
+        (Some(start.elapsed().as_secs_f64()), Some(outcome.steps))
     } else {
-        (None, None, None)
+        (None, None)
     };
+    // The static side: the solve (3 equilibria), and that solve with the factorisation and
+    // the window columns it needs (both sides are given the built, spun wheel).
+    let with_factorisation = equilibrium_cold_s + wheel.times.factor_s + wheel.times.window_s;
 
     let mut ensemble = parameters.clone();
     ensemble.ensemble.wheels = 4;
@@ -93,7 +111,8 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
         case: case.name.clone(),
         n_elements: wheel.body.len(),
         n_beams: wheel.body.beams.len(),
-        pack_bond_s: wheel.report.build_s,
+        window_grits: wheel.window.len(),
+        stages: wheel.times,
         build_s,
         factor_assembly_s: stats.assembly_seconds,
         factor_symbolic_s: stats.symbolic_seconds,
@@ -104,41 +123,45 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
         peak_rss_mib,
         equilibrium_cold_s,
         equilibrium_warm_s,
-        explicit_time_step_s: explicit.stable_time_step(),
-        explicit_steps_per_s: outcome.steps as f64 / outcome.seconds,
-        explicit_bond_updates_per_s: outcome.bond_updates_per_second,
+        explicit_time_step_s,
+        explicit_bond_updates_per_s,
+        explicit_bond_updates_per_s_two_threads,
         explicit_equilibrium_s,
         explicit_equilibrium_steps,
-        explicit_over_static,
+        explicit_over_static: explicit_equilibrium_s.map(|s| s / equilibrium_cold_s),
+        explicit_over_static_with_factorisation: explicit_equilibrium_s.map(|s| s / with_factorisation),
         ensemble_build_and_solve_s,
     })
 }
 
 /// Prints the figures of one wheel.
 pub fn print(b: &WheelBench) {
-    println!("{} ({}): {} elements, {} beams", b.wheel, b.case, b.n_elements, b.n_beams);
-    println!("  pack + bond              {:8.2} s", b.pack_bond_s);
-    println!("  whole build              {:8.2} s (pack, dress, factor, spin)", b.build_s);
+    let t = &b.stages;
+    println!("{} ({}): {} elements, {} beams, {} window grits", b.wheel, b.case, b.n_elements, b.n_beams, b.window_grits);
+    println!("  build                    {:8.3} s, of which", b.build_s);
+    println!("    pack + bond            {:8.3} s", t.pack_s);
+    println!("    calibration lookup     {:8.6} s", t.lookup_s);
+    println!("    body + dressing        {:8.3} s", t.dress_s);
     println!(
-        "  factorisation            {:8.2} s (assembly {:.2}, ordering {:.2}, numeric {:.2}); {} free DOFs",
-        b.factor_assembly_s + b.factor_symbolic_s + b.factor_numeric_s,
-        b.factor_assembly_s,
-        b.factor_symbolic_s,
-        b.factor_numeric_s,
-        b.free_dofs
+        "    factorisation          {:8.3} s (assembly {:.3}, ordering {:.3}, numeric {:.3}); {} free DOFs",
+        t.factor_s, b.factor_assembly_s, b.factor_symbolic_s, b.factor_numeric_s, b.free_dofs
     );
+    println!("    spun state             {:8.3} s", t.spin_s);
+    println!("    window compliance      {:8.3} s", t.window_s);
     println!("  factor                   {:8.1} MiB ({} entries)", b.factor_mib, b.factor_nonzeros);
     println!("  peak resident memory     {:8.1} MiB (after the build)", b.peak_rss_mib);
     println!(
-        "  one equilibrium (static) {:8.4} s first, {:.4} s again",
+        "  static solve (3 equil.)  {:8.5} s first, {:.5} s again",
         b.equilibrium_cold_s, b.equilibrium_warm_s
     );
     println!(
-        "  explicit                 {:8.3e} s step, {:.0} steps/s, {:.3e} bond updates/s (one thread)",
-        b.explicit_time_step_s, b.explicit_steps_per_s, b.explicit_bond_updates_per_s
+        "  explicit                 {:8.3e} s step, {:.3e} bond updates/s on one thread, {:.3e} on two",
+        b.explicit_time_step_s, b.explicit_bond_updates_per_s, b.explicit_bond_updates_per_s_two_threads
     );
-    if let (Some(s), Some(n), Some(r)) = (b.explicit_equilibrium_s, b.explicit_equilibrium_steps, b.explicit_over_static) {
-        println!("  explicit equilibrium     {s:8.2} s ({n} steps): {r:.0} x the static one");
+    if let (Some(s), Some(n), Some(r), Some(f)) =
+        (b.explicit_equilibrium_s, b.explicit_equilibrium_steps, b.explicit_over_static, b.explicit_over_static_with_factorisation)
+    {
+        println!("  explicit equilibrium     {s:8.2} s ({n} steps): {r:.0} x the static solve, {f:.1} x it with the factorisation");
     }
     println!("  4-wheel build + solve    {:8.2} s", b.ensemble_build_and_solve_s);
 }

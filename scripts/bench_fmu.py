@@ -1,0 +1,124 @@
+#!/usr/bin/env python3
+"""Times GrindingContact.fmu through fmpy as a host drives it (docs/BENCHMARKS.md): the
+initialisation of one validation case (the ensemble's wheels are built there), then
+fmi2DoStep with changed inputs (Fn alternating by +-1%, so every step is a new balanced state)
+and with unchanged inputs (the same values set again before each step). Each figure is the
+wall time of the fmpy call alone (time.perf_counter around it), so it includes the ctypes
+call, a few microseconds. Prints the figures and writes them as JSON. Figures, never
+assertions.
+
+Run by scripts/bench; alone: .venv/bin/python scripts/bench_fmu.py [--case NAME] [--steps N]
+[--json PATH] (case-values and the FMU must be built and packed).
+"""
+
+import argparse
+import json
+import pathlib
+import statistics
+import sys
+import time
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from validate_fmu import FMU_DEFAULT, case_values  # noqa: E402
+
+
+def setter(slave, variables):
+    def set_values(values):
+        for name, value in values.items():
+            v = variables[name]
+            vr = [v.valueReference]
+            if v.type == "Real":
+                slave.setReal(vr, [float(value)])
+            elif v.type in ("Integer", "Enumeration"):
+                slave.setInteger(vr, [int(value)])
+            elif v.type == "Boolean":
+                slave.setBoolean(vr, [bool(value)])
+            else:
+                slave.setString(vr, [str(value)])
+
+    return set_values
+
+
+def summary(seconds):
+    ms = sorted(s * 1e3 for s in seconds)
+    return {
+        "median_ms": statistics.median(ms),
+        "p90_ms": ms[int(0.9 * (len(ms) - 1))],
+        "max_ms": ms[-1],
+        "steps": len(ms),
+    }
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--case", default="A46I8V-M-10")
+    parser.add_argument("--steps", type=int, default=200)
+    parser.add_argument("--fmu", default=str(FMU_DEFAULT))
+    parser.add_argument("--json")
+    args = parser.parse_args()
+
+    values = case_values(args.case)
+    description = read_model_description(args.fmu)
+    unzipdir = extract(args.fmu)
+    variables = {v.name: v for v in description.modelVariables}
+    outputs = [variables[name].valueReference for name in values["outputs"] if name in variables
+               and variables[name].type == "Real"]
+    slave = FMU2Slave(guid=description.guid, unzipDirectory=unzipdir,
+                      modelIdentifier=description.coSimulation.modelIdentifier, instanceName="bench")
+    set_values = setter(slave, variables)
+
+    start = time.perf_counter()
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    set_values(values["parameters"])
+    set_values(values["inputs"])
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    initialisation_s = time.perf_counter() - start
+
+    inputs = dict(values["inputs"])
+    fn, ft = inputs["Fn"], inputs["Ft"]
+    t, h = 0.0, 1e-3
+    changed, unchanged, get_outputs = [], [], []
+    for k in range(args.steps):
+        factor = 1.01 if k % 2 == 0 else 0.99
+        set_values({"Fn": fn * factor, "Ft": ft * factor})
+        start = time.perf_counter()
+        status = slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        changed.append(time.perf_counter() - start)
+        t += h
+        start = time.perf_counter()
+        slave.getReal(outputs)
+        get_outputs.append(time.perf_counter() - start)
+        set_values({"Fn": fn * factor, "Ft": ft * factor})
+        start = time.perf_counter()
+        slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        unchanged.append(time.perf_counter() - start)
+        t += h
+    slave.terminate()
+    slave.freeInstance()
+
+    figures = {
+        "case": args.case,
+        "wheels": values["parameters"].get("nWheels"),
+        "initialisation_s": initialisation_s,
+        "do_step_changed": summary(changed),
+        "do_step_unchanged": summary(unchanged),
+        "get_real_outputs": summary(get_outputs),
+        "outputs_read": len(outputs),
+        "last_status": int(status) if status is not None else None,
+    }
+    print(f"FMU {args.case} ({figures['wheels']} wheels): initialisation {initialisation_s:.2f} s")
+    for name in ("do_step_changed", "do_step_unchanged", "get_real_outputs"):
+        f = figures[name]
+        print(f"  {name:<18} median {f['median_ms']:.3f} ms, p90 {f['p90_ms']:.3f} ms, "
+              f"max {f['max_ms']:.3f} ms over {f['steps']} calls")
+    if args.json:
+        pathlib.Path(args.json).write_text(json.dumps(figures, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
