@@ -56,3 +56,28 @@ fn explicit_steps_are_identical_with_one_and_two_threads() {
     assert!(one.iter().any(|u| *u != 0.0));
     assert!(one.iter().zip(&two).all(|(a, b)| a.to_bits() == b.to_bits()));
 }
+
+/// The validation run packs each wheel once and dresses it for every dressing, the (wheel,
+/// seed) tasks in parallel: its rows equal those of a model built per case, with 1 or 2
+/// threads.
+#[test]
+fn the_validation_run_with_shared_packings_equals_separate_builds_on_any_thread_count() {
+    use grinding_contact::report::{case_inputs, case_row, run_cases};
+    let cases: Vec<_> = ["A46I8V-C-10", "A46I8V-F-20"].iter().map(|name| validation::case(name).unwrap()).collect();
+    let wheels = 2;
+    let with_threads = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| run_cases(&cases, wheels, &|_| {}).unwrap())
+    };
+    let separate: Vec<_> = cases
+        .iter()
+        .map(|case| {
+            let (parameters, loads) = case_inputs(case, wheels).unwrap();
+            let outputs = ContactModel::build(&parameters).unwrap().solve(&loads).unwrap();
+            case_row(case, &parameters, &outputs).unwrap()
+        })
+        .collect();
+    let one = with_threads(1);
+    assert_eq!(one, separate);
+    assert_eq!(with_threads(2), one);
+}
