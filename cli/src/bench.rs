@@ -27,6 +27,8 @@ pub struct WheelBench {
     pub factor_symbolic_s: f64,
     pub factor_numeric_s: f64,
     pub factor_nonzeros: usize,
+    /// The fill-reducing ordering that won.
+    pub factor_ordering: String,
     pub factor_mib: f64,
     pub free_dofs: usize,
     pub peak_rss_mib: f64,
@@ -118,6 +120,7 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
         factor_symbolic_s: stats.symbolic_seconds,
         factor_numeric_s: stats.numeric_seconds,
         factor_nonzeros: stats.factor_nonzeros,
+        factor_ordering: format!("{:?}", stats.ordering),
         factor_mib: stats.factor_bytes as f64 / (1024.0 * 1024.0),
         free_dofs: stats.free_dofs,
         peak_rss_mib,
@@ -148,7 +151,7 @@ pub fn print(b: &WheelBench) {
     );
     println!("    spun state             {:8.3} s", t.spin_s);
     println!("    window compliance      {:8.3} s", t.window_s);
-    println!("  factor                   {:8.1} MiB ({} entries)", b.factor_mib, b.factor_nonzeros);
+    println!("  factor                   {:8.1} MiB ({} entries, ordering {})", b.factor_mib, b.factor_nonzeros, b.factor_ordering);
     println!("  peak resident memory     {:8.1} MiB (after the build)", b.peak_rss_mib);
     println!(
         "  static solve (3 equil.)  {:8.5} s first, {:.5} s again",

@@ -15,6 +15,7 @@ use std::time::Instant;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::perm::PermRef;
+use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
@@ -189,20 +190,30 @@ impl StaticSolver {
             )
             .map_err(symbolic_error)
         };
-        let mut amd = factorize_symbolic_cholesky(
-            pattern,
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            CholeskySymbolicParams::default(),
-        )
-        .map_err(symbolic_error)?;
-        if !window_dofs.is_empty() {
-            let forward: Vec<usize> = match amd.perm() {
-                Some(p) => p.arrays().0.to_vec(),
-                None => (0..reduced_dofs).collect(),
-            };
-            amd = custom(&forward)?;
-        }
+        let amd = if window_dofs.is_empty() {
+            factorize_symbolic_cholesky(
+                pattern,
+                Side::Lower,
+                SymmetricOrdering::Amd,
+                CholeskySymbolicParams::default(),
+            )
+            .map_err(symbolic_error)?
+        } else {
+            // The ordering faer's SymmetricOrdering::Amd computes, then the window moved last.
+            let mut forward = vec![0usize; reduced_dofs];
+            let mut inverse = vec![0usize; reduced_dofs];
+            let mut buffer = MemBuffer::try_new(amd::order_maybe_unsorted_scratch::<usize>(reduced_dofs, row_idx.len()))
+                .map_err(|_| Error::Solver("out of memory for the ordering".into()))?;
+            amd::order_maybe_unsorted(
+                &mut forward,
+                &mut inverse,
+                pattern,
+                CholeskySymbolicParams::default().amd_params,
+                MemStack::new(&mut buffer),
+            )
+            .map_err(symbolic_error)?;
+            custom(&forward)?
+        };
         // Geometric nested dissection usually fills less on 3D bodies; keep the smaller factor.
         let (forward, _) = nested_dissection(body, &reduced_element, &neighbours);
         let dissected = custom(&forward)?;
