@@ -185,6 +185,7 @@ pub fn solve_from(
         });
     }
     let mut forces = initial.to_vec();
+    let mut hint: Option<f64> = None;
     let mut relaxation = 1.0;
     let mut previous_change = f64::INFINITY;
     let mut growing = 0;
@@ -193,7 +194,8 @@ pub fn solve_from(
     while iterations < settings.max_iterations {
         iterations += 1;
         let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio);
-        let reaction = react(candidates, &peaks, settings)?;
+        let reaction = react(candidates, &peaks, settings, hint)?;
+        hint = Some(reaction.face);
         if !compliance.is_rigid() {
             let missing: Vec<usize> = (0..n)
                 .filter(|&j| reaction.forces[j] > 0.0 && compliance.column(j).is_none())
@@ -230,7 +232,7 @@ pub fn solve_from(
     }
     // Report the state the final forces produce, and how far it is from them.
     let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio);
-    let reaction = react(candidates, &peaks, settings)?;
+    let reaction = react(candidates, &peaks, settings, hint)?;
     let mismatch: f64 = forces.iter().zip(&reaction.forces).map(|(a, b)| (a - b).abs()).sum();
     let carried: f64 = reaction.forces.iter().sum();
     let residual = ((carried - total).abs()).max(mismatch) / total;
@@ -411,29 +413,64 @@ impl<'a> ContactArc<'a> {
     }
 }
 
-fn react(candidates: &[Candidate], peaks: &Peaks, settings: &ContactSettings) -> Result<Reaction> {
+/// The balanced reaction of the peaks `peaks`; `hint` is a face level near the answer (the
+/// previous iteration's), where the bracketing starts.
+fn react(candidates: &[Candidate], peaks: &Peaks, settings: &ContactSettings, hint: Option<f64>) -> Result<Reaction> {
     let n = candidates.len();
     let mut arc = ContactArc::new(candidates, peaks, settings)?;
     let mut forces = vec![0.0; n];
     let mut penetrations = vec![0.0; n];
     let target = settings.normal_force;
-    // Bracket the face level: far below the deepest tip nothing touches; move it up until the
-    // grits carry the load. The deepest reach of any grit is bounded by the peak depths.
-    let mut high = arc.deepest_level + 1e-3;
-    let mut step = 1e-6;
-    let mut low = arc.deepest_level - step;
-    while arc.evaluate(low, &mut forces, &mut penetrations) < target {
-        step *= 2.0;
-        if step > 2e-3 {
-            return Err(Error::OutOfRange {
-                field: "normal_force_n_per_m",
-                value: format!("{}", target),
-                allowed: "a load the grit tips can carry (every tip beyond its radius rho_s cannot)"
-                    .into(),
-            });
+    let overload = || Error::OutOfRange {
+        field: "normal_force_n_per_m",
+        value: format!("{}", target),
+        allowed: "a load the grit tips can carry (every tip beyond its radius rho_s cannot)".into(),
+    };
+    // Bracket the face level [low, high], the total at least the load at low and below it at
+    // high: far above the deepest tip nothing touches; below it the grits carry more and more
+    // (the total falls with the face level). The deepest reach of any grit is bounded by the
+    // peak depths.
+    let nothing = arc.deepest_level + 1e-3;
+    let deepest_allowed = arc.deepest_level - 2e-3;
+    let (mut low, mut high);
+    match hint.filter(|h| h.is_finite() && *h > deepest_allowed && *h < nothing) {
+        Some(h) => {
+            // From the hint, outwards by steps doubling from 10 nm.
+            let mut step = 1e-8;
+            if arc.evaluate(h, &mut forces, &mut penetrations) >= target {
+                low = h;
+                high = (h + step).min(nothing);
+                while high < nothing && arc.evaluate(high, &mut forces, &mut penetrations) >= target {
+                    low = high;
+                    step *= 2.0;
+                    high = (h + step).min(nothing);
+                }
+            } else {
+                high = h;
+                low = h - step;
+                while arc.evaluate(low, &mut forces, &mut penetrations) < target {
+                    high = low;
+                    step *= 2.0;
+                    low = h - step;
+                    if low < deepest_allowed {
+                        return Err(overload());
+                    }
+                }
+            }
         }
-        high = low;
-        low = arc.deepest_level - step;
+        None => {
+            high = nothing;
+            let mut step = 1e-6;
+            low = arc.deepest_level - step;
+            while arc.evaluate(low, &mut forces, &mut penetrations) < target {
+                step *= 2.0;
+                if step > 2e-3 {
+                    return Err(overload());
+                }
+                high = low;
+                low = arc.deepest_level - step;
+            }
+        }
     }
     // Shrink the bracket until the total matches the load to rounding, or, where the total
     // jumps across it (a grit entering the band), to adjacent floats: the total is monotone in
