@@ -337,7 +337,9 @@ impl Instance {
             self.dirty = true;
         }
         let current = !needs_build && self.outputs.is_some() && self.solved_for == Some(self.loads);
-        if !current && (self.dirty || self.outputs.is_none()) {
+        if current && self.dirty {
+            self.log(status::OK, category::SOLVER, "the loads are those of the balanced state: outputs kept");
+        } else if self.dirty || self.outputs.is_none() {
             let outputs = self.solve()?;
             self.outputs = Some(outputs);
             self.solved_for = Some(self.loads);
