@@ -103,28 +103,50 @@ fn guarded(
     })
 }
 
-/// The `n` elements at `p` (an empty slice for n = 0); None for NULL with n > 0.
-///
-/// SAFETY: `p` points to `n` valid elements (FMI rule) or is NULL.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(unsafe { std::slice::from_raw_parts(p, n) })
+/// Why an array argument cannot be read.
+#[derive(Debug, Clone, Copy)]
+enum BadArray {
+    /// NULL with a count > 0.
+    Null,
+    /// More elements than fit in memory: a negative size converted to size_t.
+    TooLarge,
+}
+
+/// What is wrong with array `pointers` of `count` = `n` elements of `function`, in words.
+fn bad_array(function: &str, pointers: &str, count: &str, n: usize, why: BadArray) -> String {
+    match why {
+        BadArray::Null => format!("{function}: {pointers} is NULL with {count} = {n} > 0"),
+        BadArray::TooLarge => format!(
+            "{function}: {count} = {n} is larger than any array (allowed: {count} times the element size <= {}; a negative size?)",
+            isize::MAX
+        ),
     }
 }
 
-/// SAFETY: as `slice`, writable.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() {
-        None
+/// Checks `n` elements at `p`: NULL is allowed for n = 0 only, and no array holds more than
+/// isize::MAX bytes (so a negative size is refused before anything is read).
+fn check_array<T>(p: *const T, n: usize) -> Result<(), BadArray> {
+    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        Err(BadArray::TooLarge)
+    } else if n > 0 && p.is_null() {
+        Err(BadArray::Null)
     } else {
-        Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
+        Ok(())
     }
+}
+
+/// The `n` elements at `p` (an empty slice for n = 0).
+///
+/// SAFETY: `p` points to `n` valid elements (FMI rule) or is NULL.
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Result<&'a [T], BadArray> {
+    check_array(p, n)?;
+    Ok(if n == 0 { &[] } else { unsafe { std::slice::from_raw_parts(p, n) } })
+}
+
+/// SAFETY: as `slice`, writable.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Result<&'a mut [T], BadArray> {
+    check_array(p, n)?;
+    Ok(if n == 0 { &mut [] } else { unsafe { std::slice::from_raw_parts_mut(p, n) } })
 }
 
 /// The string at `p` (lossy UTF-8), None for NULL.
@@ -152,10 +174,14 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const fmi2String,
 ) -> fmi2Status {
     guarded(c, "fmi2SetDebugLogging", mask::ANY, |i| {
-        let Some(list) = (unsafe { slice(categories, nCategories) }) else {
-            return i.fail("fmi2SetDebugLogging: categories is NULL with nCategories > 0");
+        let list = match unsafe { slice(categories, nCategories) } {
+            Ok(list) => list,
+            Err(why) => {
+                let name = "fmi2SetDebugLogging";
+                return i.fail(&bad_array(name, "categories", "nCategories", nCategories, why));
+            }
         };
-        let mut names = Vec::with_capacity(list.len());
+        let mut names = Vec::new();
         for &p in list {
             match unsafe { string(p) } {
                 Some(s) => names.push(s),
@@ -307,13 +333,14 @@ macro_rules! getter {
             value: *mut $ty,
         ) -> fmi2Status {
             guarded(c, stringify!($name), mask::GET, |i| {
-                let (Some(vrs), Some(out)) =
-                    (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) })
-                else {
-                    return i
-                        .fail(concat!(stringify!($name), ": vr or value is NULL with nvr > 0"));
+                let (vrs, out) = match (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) }) {
+                    (Ok(vrs), Ok(out)) => (vrs, out),
+                    (Err(why), _) | (_, Err(why)) => {
+                        return i.fail(&bad_array(stringify!($name), "vr or value", "nvr", nvr, why))
+                    }
                 };
-                let mut values = Vec::with_capacity(nvr);
+                // Not sized by nvr: a huge nvr must not make an allocation fail (an abort).
+                let mut values = Vec::new();
                 let s = i.get_values(stringify!($name), $wanted, vrs, |_, v| values.push(v));
                 let convert: fn(&mut Instance, Value) -> $ty = $convert;
                 for (slot, v) in out.iter_mut().zip(values) {
@@ -352,14 +379,15 @@ macro_rules! setter {
             value: *const $ty,
         ) -> fmi2Status {
             guarded(c, stringify!($name), mask::SET, |i| {
-                let (Some(vrs), Some(values)) =
-                    (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) })
-                else {
-                    return i
-                        .fail(concat!(stringify!($name), ": vr or value is NULL with nvr > 0"));
+                let (vrs, values) = match (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) {
+                    (Ok(vrs), Ok(values)) => (vrs, values),
+                    (Err(why), _) | (_, Err(why)) => {
+                        return i.fail(&bad_array(stringify!($name), "vr or value", "nvr", nvr, why))
+                    }
                 };
                 let convert: fn(&$ty) -> Option<Value> = $convert;
-                let mut pairs = Vec::with_capacity(nvr);
+                // Not sized by nvr (see the getters).
+                let mut pairs = Vec::new();
                 for (&r, v) in vrs.iter().zip(values) {
                     match convert(v) {
                         Some(v) => pairs.push((r, v)),
@@ -530,8 +558,12 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
     guarded(c, "fmi2DeSerializeFMUstate", mask::ANY, |i| {
-        let Some(bytes) = (unsafe { slice(serializedState as *const u8, size) }) else {
-            return i.fail("fmi2DeSerializeFMUstate: serializedState is NULL");
+        let bytes = match unsafe { slice(serializedState as *const u8, size) } {
+            Ok(bytes) => bytes,
+            Err(why) => {
+                let name = "fmi2DeSerializeFMUstate";
+                return i.fail(&bad_array(name, "serializedState", "size", size, why));
+            }
         };
         if FMUstate.is_null() {
             return i.fail("fmi2DeSerializeFMUstate: FMUstate is NULL");
