@@ -162,23 +162,29 @@ pub struct Instance {
     strings: Vec<CString>,
 }
 
-/// " (FMU variable X)" when the library error names a field of the table: library fields
+/// " (FMU variable X)" when the library error names a field of the table. Library fields
 /// carry a unit suffix (`normal_force_n_per_m`), so the table field's last segment is matched
-/// as a prefix.
+/// as a prefix first; some also carry their group as a prefix (`dressing_depth_m`,
+/// `packing_margin_in_grains`, `ensemble_wheels`), so then the longest last segment that is a
+/// whole run of `_`-separated words of the library field is taken.
 fn variable_of(variables: &[Variable], e: &grinding_contact::Error) -> String {
     let field = match e {
         grinding_contact::Error::OutOfRange { field, .. } => *field,
         grinding_contact::Error::Designation { .. } => "designation",
         _ => return String::new(),
     };
-    variables
-        .iter()
-        .filter(|v| v.causality() != Causality::Output)
-        .find(|v| {
-            v.field
-                .rsplit('.')
-                .next()
-                .is_some_and(|last| field == last || field.starts_with(&format!("{last}_")))
+    let last = |v: &&Variable| v.field.rsplit('.').next().unwrap_or("").to_string();
+    let settable = || variables.iter().filter(|v| v.causality() != Causality::Output);
+    let prefix = settable().find(|v| {
+        let last = last(v);
+        field == last || field.starts_with(&format!("{last}_"))
+    });
+    let words = format!("_{field}_");
+    prefix
+        .or_else(|| {
+            settable()
+                .filter(|v| words.contains(&format!("_{}_", last(v))))
+                .max_by_key(|v| last(v).len())
         })
         .map(|v| format!(" (FMU variable {})", v.name))
         .unwrap_or_default()
@@ -692,6 +698,23 @@ mod tests {
             allowed: "FEPA F".into(),
         };
         assert_eq!(of(designation), " (FMU variable wheel)");
+        assert_eq!(
+            of(Error::out_of_range("dresser_width_m", 0.0, "0 < value")),
+            " (FMU variable b_d)"
+        );
+        assert_eq!(
+            of(Error::out_of_range("slice_width_m", 0.0, "0 < value")),
+            " (FMU variable b_s)"
+        );
+        assert_eq!(
+            of(Error::out_of_range("packing_margin_in_grains", 0.0, "0.5 <= value")),
+            " (FMU variable packingMargin)"
+        );
+        assert_eq!(
+            of(Error::out_of_range("ensemble_wheels", 0.0, "1 <= value")),
+            " (FMU variable nWheels)"
+        );
+        assert_eq!(of(Error::out_of_range("forces_n", f64::NAN, "finite")), "");
         assert_eq!(of(Error::Solver("singular".into())), "");
     }
 }
