@@ -620,7 +620,9 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
-    guarded(c, "fmi2GetRealOutputDerivatives", mask::GET, |i| {
+    // FMI 2.0 allows it after initialisation only (no derivatives exist before a step).
+    let phases = mask::STEP_COMPLETE | mask::TERMINATED | mask::ERROR;
+    guarded(c, "fmi2GetRealOutputDerivatives", phases, |i| {
         i.fail("fmi2GetRealOutputDerivatives is not supported (maxOutputDerivativeOrder = 0)")
     })
 }
