@@ -11,7 +11,8 @@
 //!
 //! Environment: `GC_FMU_SO` tortures another build of the library (e.g. the one packed in the
 //! FMU); `GC_TORTURE_STATE_CASES` sets the number of random state mutations (default 12,000);
-//! `GC_TORTURE_ONLY=states,values` runs only some categories.
+//! `GC_TORTURE_ONLY=states,values` runs only some categories (`selftest`: a segfault and an
+//! abort, to see them counted).
 
 mod arguments;
 mod cycles;
@@ -163,6 +164,20 @@ impl Recorder {
     }
 }
 
+/// Proof that the harness counts what kills a child (`GC_TORTURE_ONLY=selftest`, not in the
+/// default run): a segfault and an abort between passing cases; the run must report 2
+/// crashes and 2 passes, and exit 1.
+fn selftest(rec: &mut Recorder) {
+    rec.case("passes", || Outcome::new("fine", vec![]));
+    // SAFETY: deliberately none: the child dies here.
+    rec.case("segfault", || unsafe {
+        std::ptr::null_mut::<u8>().write_volatile(1);
+        Outcome::new("alive?", vec!["survived SIGSEGV".into()])
+    });
+    rec.case("abort", || std::process::abort());
+    rec.case("passes after the crashes", || Outcome::new("fine", vec![]));
+}
+
 fn child(category: &str) {
     let out_path = std::env::var("GC_TORTURE_OUT").expect("GC_TORTURE_OUT");
     let from = std::env::var("GC_TORTURE_FROM").ok().and_then(|s| s.parse().ok()).unwrap_or(0);
@@ -183,6 +198,7 @@ fn child(category: &str) {
         "values" => values::run(&fmu, &mut rec),
         "states" => states::run(&fmu, &mut rec),
         "threads" => threads::run(&fmu, &mut rec),
+        "selftest" => selftest(&mut rec),
         // The cycles load and unload the library themselves.
         "cycles" => {
             drop(fmu);
@@ -319,8 +335,10 @@ fn parent() {
     );
     let only: Option<Vec<String>> =
         std::env::var("GC_TORTURE_ONLY").ok().map(|s| s.split(',').map(str::to_string).collect());
+    let selftest = [("selftest", 1usize)];
     let jobs: Vec<(&str, usize, usize)> = CATEGORIES
         .iter()
+        .chain(if only.as_ref().is_some_and(|o| o.iter().any(|x| x == "selftest")) { &selftest[..] } else { &[] })
         .filter(|(c, _)| only.as_ref().is_none_or(|o| o.iter().any(|x| x == c)))
         .flat_map(|&(c, n)| (0..n).map(move |k| (c, k, n)))
         .collect();
@@ -345,8 +363,9 @@ fn parent() {
     table.push_str("| --- | ---: | ---: | --- | ---: | ---: | ---: |\n");
     let mut report = serde_json::Map::new();
     let mut total = Tally::default();
-    let order: Vec<&str> = CATEGORIES.iter().map(|c| c.0).filter(|c| tallies.contains_key(c)).collect();
-    let display_order = ["instantiate", "sequence", "arguments", "values", "states", "threads", "cycles"];
+    let order: Vec<&str> = tallies.keys().copied().collect();
+    let display_order =
+        ["instantiate", "sequence", "arguments", "values", "states", "threads", "cycles", "selftest"];
     for c in display_order.iter().filter(|c| order.contains(c)) {
         let t = tallies[c].lock().expect("tally");
         let statuses: Vec<String> = t.statuses.iter().map(|(k, v)| format!("{k} {v}")).collect();
