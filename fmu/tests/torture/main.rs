@@ -7,7 +7,8 @@
 //! JSON line when a case starts and one when it ends; when a child dies (a signal, an abort) or
 //! hangs, the parent records the case that was running as a crash or a hang and starts a new
 //! child from the next case. At the end the parent writes the counts per category to
-//! `target/robustness/torture.json` and `torture.txt` and fails if any case failed.
+//! `target/robustness/torture.json` and `torture.txt` (`torture-partial.*` for a partial run)
+//! and fails if any case failed.
 //!
 //! Environment: `GC_FMU_SO` tortures another build of the library (e.g. the one packed in the
 //! FMU); `GC_TORTURE_STATE_CASES` sets the number of random state mutations (default 12,000);
@@ -419,14 +420,14 @@ fn parent() {
             "library": library.display().to_string(),
         }),
     );
-    std::fs::write(
-        dir.join("torture.json"),
-        serde_json::to_string_pretty(&Value::Object(report)).expect("json"),
-    )
-    .expect("torture.json");
-    std::fs::write(dir.join("torture.txt"), &table).expect("torture.txt");
+    // A partial run (GC_TORTURE_ONLY) does not overwrite the full run's figures.
+    let stem = if only.is_some() { "torture-partial" } else { "torture" };
+    let json_path = dir.join(format!("{stem}.json"));
+    let text = serde_json::to_string_pretty(&Value::Object(report)).expect("json");
+    std::fs::write(&json_path, text).expect("report json");
+    std::fs::write(dir.join(format!("{stem}.txt")), &table).expect("report txt");
     println!("{table}");
-    println!("torture: report in {}", dir.join("torture.json").display());
+    println!("torture: report in {}", json_path.display());
     for f in total.failures.iter().take(40) {
         println!("FAILED {f}");
     }
