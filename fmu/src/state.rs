@@ -10,6 +10,7 @@
 
 use grinding_contact::model::{ContactModel, ContactOutputs};
 use grinding_contact::parameters::{Loads, ModelParameters};
+use model_description::{Access, Causality, Value, Variable};
 use serde::{Deserialize, Serialize};
 
 use crate::instance::Phase;
@@ -128,7 +129,55 @@ impl SnapshotData {
                 data.guid
             ));
         }
+        data.check_meaning(&model_description::variables())?;
         Ok(data)
+    }
+
+    /// Refuses a state that no instance of this FMU can be in: a value outside its variable's
+    /// declared range, a parameter field that no variable sets, a time that is not finite. A
+    /// state with a valid checksum may still have been written by hand.
+    fn check_meaning(&self, variables: &[Variable]) -> Result<(), String> {
+        let time = f64::from_bits(self.time_bits);
+        let start = f64::from_bits(self.start_time_bits);
+        let stop = self.stop_time_bits.map(f64::from_bits);
+        if !time.is_finite() || !start.is_finite() || stop.is_some_and(f64::is_nan) {
+            return Err(format!(
+                "serialised FMU state has time {time}, start time {start}, stop time {stop:?} (allowed: finite values)"
+            ));
+        }
+        let mut reachable = ModelParameters::default();
+        for v in variables.iter().filter(|v| v.causality() != Causality::Output) {
+            let value = v.value(&self.parameters, &self.loads, None);
+            if let Some(x) = match value {
+                Some(Value::Real(x)) => Some(x),
+                Some(Value::Integer(i)) if matches!(v.access, Access::ParameterInteger { .. }) => {
+                    Some(f64::from(i))
+                }
+                _ => None,
+            } {
+                if !v.in_range(x) {
+                    return Err(format!(
+                        "serialised FMU state has {} = {x} (allowed: {})",
+                        v.name,
+                        v.range_text()
+                    ));
+                }
+            }
+            match (v.access, value) {
+                (Access::ParameterReal { set, .. }, Some(Value::Real(x))) => set(&mut reachable, x),
+                (Access::ParameterInteger { set, .. }, Some(Value::Integer(i))) => set(&mut reachable, i),
+                (Access::ParameterBoolean { set, .. }, Some(Value::Boolean(b))) => set(&mut reachable, b),
+                (Access::ParameterString { set, .. }, Some(Value::String(t))) => set(&mut reachable, &t),
+                (Access::ParameterEnumeration { set, .. }, Some(Value::Integer(i))) => {
+                    set(&mut reachable, i);
+                }
+                _ => {}
+            }
+        }
+        if reachable != self.parameters {
+            return Err("serialised FMU state holds parameters that no FMU variable can set (allowed: the values the variables reach from the defaults)".into());
+        }
+        Ok(())
     }
 }
 
@@ -183,5 +232,19 @@ mod tests {
         let c = fnv1a64(&bytes[..n]).to_le_bytes();
         bytes[n..].copy_from_slice(&c);
         assert!(SnapshotData::deserialize(&bytes, "{g}").unwrap_err().contains("version 2"));
+    }
+
+    #[test]
+    fn states_no_instance_can_be_in_are_refused_naming_the_value() {
+        let refused = |edit: fn(&mut SnapshotData)| {
+            let mut s = sample();
+            edit(&mut s);
+            SnapshotData::deserialize(&s.serialize().expect("serialises"), "{g}").unwrap_err()
+        };
+        assert!(refused(|s| s.loads.set_depth = -1.0).contains("a = -1"));
+        assert!(refused(|s| s.parameters.ensemble.wheels = 0).contains("nWheels = 0"));
+        assert!(refused(|s| s.time_bits = f64::NAN.to_bits()).contains("time NaN"));
+        assert!(refused(|s| s.parameters.packing.seed = u64::MAX).contains("no FMU variable"));
+        assert!(refused(|s| s.parameters.wheel.density = Some(0.0)).contains("no FMU variable"));
     }
 }
