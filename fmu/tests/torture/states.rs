@@ -269,8 +269,9 @@ pub fn run(fmu: &Fmu, rec: &mut Recorder) {
     case(rec, "payload of 10 MB of spaces".into(), envelope(1, &vec![b' '; 10 << 20]), true, false);
     case(rec, "empty JSON object".into(), envelope(1, b"{}"), true, false);
     case(rec, "payload not UTF-8".into(), envelope(1, b"{\"guid\": \"\xff\xfe\"}"), true, false);
-    // Valid envelopes whose content is odd but decodes: the FMU may accept them; then the
-    // instance must refuse what it cannot do with a message.
+    // Valid envelopes whose content decodes. A state no instance can be in (a value outside
+    // its declared range, a time that is not finite) is refused; the others are accepted and
+    // the instance must then refuse what it cannot do with a message.
     for (what, edit) in [
         ("phase Error", json!("Error")),
         ("phase InitializationMode", json!("InitializationMode")),
@@ -282,19 +283,19 @@ pub fn run(fmu: &Fmu, rec: &mut Recorder) {
         case(rec, format!("state with {what}"), b, false, true);
     }
     let nan_time = with_payload(&good, |p| p["time_bits"] = json!(f64::NAN.to_bits()));
-    case(rec, "state with time NaN".into(), nan_time, false, true);
+    case(rec, "state with time NaN".into(), nan_time, true, false);
     let inf_time = with_payload(&good, |p| p["time_bits"] = json!(f64::INFINITY.to_bits()));
-    case(rec, "state with time +inf".into(), inf_time, false, true);
+    case(rec, "state with time +inf".into(), inf_time, true, false);
     let no_outputs = with_payload(&good, |p| p["outputs"] = json!(null));
     case(rec, "state without outputs".into(), no_outputs, false, true);
     let wheels0 = with_payload(&good, |p| p["parameters"]["ensemble"]["wheels"] = json!(0));
-    case(rec, "state with nWheels 0".into(), wheels0, false, true);
+    case(rec, "state with nWheels 0".into(), wheels0, true, false);
     let bad_wheel = with_payload(&good, |p| p["parameters"]["wheel"]["designation"] = json!("Q9%n#r1#"));
     case(rec, "state with designation Q9%n#r1#".into(), bad_wheel, false, true);
     let huge_load = with_payload(&good, |p| p["loads"]["normal_force"] = json!(1e300));
     case(rec, "state with Fn 1e300".into(), huge_load, false, true);
     let negative_depth = with_payload(&good, |p| p["loads"]["set_depth"] = json!(-1.0));
-    case(rec, "state with a = -1 m".into(), negative_depth, false, true);
+    case(rec, "state with a = -1 m".into(), negative_depth, true, false);
 
     // Seeded random corruption.
     let cases: usize =
