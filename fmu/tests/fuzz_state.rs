@@ -132,6 +132,9 @@ fn kind(e: &str) -> &'static str {
         ("checksum", "checksum mismatch"),
         ("does not decode", "JSON does not decode"),
         ("guid", "other GUID"),
+        ("has time", "time not finite"),
+        ("no FMU variable can set", "parameters no variable sets"),
+        ("FMU state has ", "value outside its declared range"),
     ]
     .into_iter()
     .find(|(phrase, _)| e.contains(phrase))
