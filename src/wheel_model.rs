@@ -26,6 +26,9 @@ use crate::wheel::properties::WheelProperties;
 /// window was sized for).
 pub const WINDOW_HALF_LENGTH: f64 = 8e-3;
 
+/// Largest cutting speed v_s accepted [m/s]: beyond high-speed grinding (about 200 m/s).
+pub const MAX_CUTTING_SPEED: f64 = 500.0;
+
 /// Distance from the window ends inside which a contact is refused [m].
 pub const WINDOW_GUARD: f64 = 1e-3;
 
@@ -364,7 +367,8 @@ impl WheelModel {
         times.factor_s = start.elapsed().as_secs_f64();
 
         // Spun state (Eq. 23): f = m omega^2 r, radial from the wheel axis.
-        let omega = law::wheel_angular_speed(parameters.process.cutting_speed, 2.0 * slice.radius);
+        let v_s = check_positive("cutting_speed_m_per_s", parameters.process.cutting_speed, MAX_CUTTING_SPEED)?;
+        let omega = law::wheel_angular_speed(v_s, 2.0 * slice.radius);
         let mut centrifugal = vec![0.0; body.dofs()];
         for (i, (p, m)) in body.positions.iter().zip(&body.masses).enumerate() {
             let radial = Vector3::new(0.0, p.y + slice.radius, p.z);

@@ -201,6 +201,9 @@ pub fn dress(
     seed: u64,
 ) -> Result<DressingOutcome> {
     check(params)?;
+    // Grit tip radii are micrometres (paper Table 2: 27-29 um); a millimetre bounds them.
+    check_positive("sharpness_radius_m", contact.sharpness_radius, 1e-3)?;
+    check_range("sharpness_std_m", contact.sharpness_std, 0.0, 1e-3)?;
     let d_b = bond_fracture_depth(params, grain_diameter, volume_fraction)?.unwrap_or(0.0);
     let u_d = overlap(params);
     let area = intersection_area(params.tip_radius, params.width, params.depth, grain_diameter);

@@ -131,9 +131,9 @@ fn same(a: &Option<Value>, b: &Option<Value>) -> bool {
 }
 
 /// Parameters whose absurd values fail deep in the build, where the library's message names
-/// the quantity that broke (`v_s = 1e300`: "forces_n = NaN"), not the FMU variable
-/// (docs/ROBUSTNESS.md, known gaps).
-const KNOWN_UNNAMED: [&str; 1] = ["v_s"];
+/// the quantity that broke, not the FMU variable (docs/ROBUSTNESS.md, known gaps): none since
+/// the build checks v_s (1e300 failed as "forces_n = NaN" before).
+const KNOWN_UNNAMED: [&str; 0] = [];
 
 fn parameter_case(fmu: &Fmu, s: &Setup, v: &Variable, t: &Try) -> Outcome {
     let a = &s.a;
