@@ -18,28 +18,10 @@ import statistics
 import sys
 import time
 
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
-
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests" / "fmpy"))
 from validate_fmu import FMU_DEFAULT, case_values  # noqa: E402
-
-
-def setter(slave, variables):
-    def set_values(values):
-        for name, value in values.items():
-            v = variables[name]
-            vr = [v.valueReference]
-            if v.type == "Real":
-                slave.setReal(vr, [float(value)])
-            elif v.type in ("Integer", "Enumeration"):
-                slave.setInteger(vr, [int(value)])
-            elif v.type == "Boolean":
-                slave.setBoolean(vr, [bool(value)])
-            else:
-                slave.setString(vr, [str(value)])
-
-    return set_values
+from conftest import Model  # noqa: E402  (the fmpy tests' helpers: instantiate, set values)
 
 
 def summary(seconds):
@@ -61,23 +43,19 @@ def main():
     args = parser.parse_args()
 
     values = case_values(args.case)
-    description = read_model_description(args.fmu)
-    unzipdir = extract(args.fmu)
-    variables = {v.name: v for v in description.modelVariables}
-    outputs = [variables[name].valueReference for name in values["outputs"] if name in variables
-               and variables[name].type == "Real"]
-    slave = FMU2Slave(guid=description.guid, unzipDirectory=unzipdir,
-                      modelIdentifier=description.coSimulation.modelIdentifier, instanceName="bench")
-    set_values = setter(slave, variables)
+    model = Model(pathlib.Path(args.fmu))
+    outputs = [model.vr(name) for name in values["outputs"]
+               if name in model.variables and model.variables[name].type == "Real"]
 
     start = time.perf_counter()
-    slave.instantiate()
+    slave = model.new("bench")
     slave.setupExperiment(startTime=0.0)
-    set_values(values["parameters"])
-    set_values(values["inputs"])
+    model.set(slave, values["parameters"])
+    model.set(slave, values["inputs"])
     slave.enterInitializationMode()
     slave.exitInitializationMode()
     initialisation_s = time.perf_counter() - start
+    set_values = lambda loads: model.set(slave, loads)  # noqa: E731
 
     inputs = dict(values["inputs"])
     fn, ft = inputs["Fn"], inputs["Ft"]
