@@ -121,8 +121,10 @@ pub fn run(
     }
 
     let mut load = ConstantLoad(body_load(body, acceleration));
+    // One thread, whatever the machine: the figure is per core.
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().map_err(|e| e.to_string())?;
     let cpu_start = process_cpu_seconds();
-    let outcome = solver.run(&mut load, None).map_err(err)?;
+    let outcome = pool.install(|| solver.run(&mut load, None)).map_err(err)?;
     let cpu_seconds = process_cpu_seconds()
         .zip(cpu_start)
         .map(|(end, start)| end - start);
