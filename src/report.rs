@@ -126,8 +126,8 @@ pub fn case_inputs(case: &ValidationCase, wheels: u32) -> Result<(ModelParameter
     Ok((parameters, loads))
 }
 
-/// Runs every case through the library: one model per wheel and dressing, its depths of cut
-/// solved in order. `progress` is told each case as it finishes.
+/// Runs every case through the library (see [`run_cases`]). `progress` is told each case as
+/// its row is made, in the order of the cases, once all wheels are solved.
 pub fn run_validation(wheels: u32, progress: &dyn Fn(&str)) -> Result<Vec<CaseRow>> {
     run_cases(&validation::validation_cases()?, wheels, progress)
 }

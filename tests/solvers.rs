@@ -123,6 +123,22 @@ fn top_point_load(body: &Body, count: usize, force: f64) -> Vec<f64> {
     f
 }
 
+/// Prints the size and timing of a factorisation (figures, not assertions).
+fn print_factor(solver: &StaticSolver) {
+    let s = solver.statistics();
+    eprintln!(
+        "static: free dofs {}, nnz(K) {}, nnz(L) {} ({:.1} MB), assembly {:.3} s, \
+         symbolic {:.3} s, numeric {:.3} s",
+        s.free_dofs,
+        s.matrix_nonzeros,
+        s.factor_nonzeros,
+        s.factor_bytes as f64 / 1e6,
+        s.assembly_seconds,
+        s.symbolic_seconds,
+        s.numeric_seconds
+    );
+}
+
 fn max_abs(values: &[f64]) -> f64 {
     values.iter().fold(0.0, |m, v| m.max(v.abs()))
 }
@@ -198,18 +214,7 @@ fn static_solution_satisfies_k_u_equals_f_to_1e_9() {
         gap <= 1e-12 * scale,
         "blocked and single solves differ by {gap} (scale {scale})"
     );
-    let s = solver.statistics();
-    eprintln!(
-        "free dofs {}, nnz(K) {}, nnz(L) {} ({:.1} MB), assembly {:.3} s, symbolic {:.3} s, \
-         numeric {:.3} s",
-        s.free_dofs,
-        s.matrix_nonzeros,
-        s.factor_nonzeros,
-        s.factor_bytes as f64 / 1e6,
-        s.assembly_seconds,
-        s.symbolic_seconds,
-        s.numeric_seconds
-    );
+    print_factor(&solver);
 }
 
 /// The compliance between top-face points from the factor's trailing block (the window
@@ -411,18 +416,7 @@ fn explicit_solver_throughput_benchmark() {
     let body = fcc_block([12, 12, 12], 0.05, 1);
     let forces = top_point_load(&body, 16, 1.0);
     let factor = StaticSolver::new(&body).unwrap();
-    let s = factor.statistics();
-    eprintln!(
-        "static: free dofs {}, nnz(K) {}, nnz(L) {} ({:.1} MB), assembly {:.3} s, \
-         symbolic {:.3} s, numeric {:.3} s",
-        s.free_dofs,
-        s.matrix_nonzeros,
-        s.factor_nonzeros,
-        s.factor_bytes as f64 / 1e6,
-        s.assembly_seconds,
-        s.symbolic_seconds,
-        s.numeric_seconds
-    );
+    print_factor(&factor);
     let start = std::time::Instant::now();
     let _ = factor.solve(&forces).unwrap();
     eprintln!("static: one solve {:.3} s", start.elapsed().as_secs_f64());

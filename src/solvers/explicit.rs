@@ -18,11 +18,10 @@
 
 use std::time::Instant;
 
-use super::{check_dof_vector, BeamNetwork};
-use crate::body::beam::global_stiffness;
-use crate::body::{Body, DOFS_PER_ELEMENT};
 use rayon::prelude::*;
 
+use super::{beam_stiffnesses, check_dof_vector, BeamNetwork};
+use crate::body::{Body, DOFS_PER_ELEMENT};
 use crate::error::{check_positive, check_range, Error, Result};
 
 /// DOFs per task of the per-DOF loops of a time step: fixed, so that the balance sums run in
@@ -161,14 +160,8 @@ impl ExplicitSolver {
         }
         // Gershgorin: ω_max² ≤ max_i Σ_j |K_ij| / sqrt(m_i m_j) over the free DOFs.
         let mut row_sums = vec![0.0; dofs];
-        for beam in &body.beams {
-            let ends = [beam.a as usize, beam.b as usize];
-            let k = global_stiffness(
-                beam,
-                &body.material,
-                &body.positions[ends[0]],
-                &body.positions[ends[1]],
-            )?;
+        for stiffness in beam_stiffnesses(body) {
+            let (ends, k) = stiffness?;
             for (alpha, &ea) in ends.iter().enumerate() {
                 for p in 0..d {
                     let row = d * ea + p;

@@ -9,7 +9,9 @@ pub mod static_solver;
 pub use explicit::{ConstantLoad, ExplicitOutcome, ExplicitSettings, ExplicitSolver, ExternalLoad};
 pub use static_solver::{FactorStatistics, Ordering, StaticSolver};
 
-use crate::body::beam::{BeamKernel, BeamStiffness};
+use nalgebra::SMatrix;
+
+use crate::body::beam::{global_stiffness, BeamKernel, BeamStiffness};
 use crate::body::{Body, DOFS_PER_ELEMENT};
 use crate::error::{Error, Result};
 
@@ -71,6 +73,18 @@ pub(crate) fn check_dof_vector(field: &'static str, values: &[f64], dofs: usize)
         return Err(Error::out_of_range(field, values[i], "finite values"));
     }
     Ok(())
+}
+
+/// Each beam's end elements and its 12 x 12 stiffness in global axes (`body::beam`), in
+/// beam order: what the static assembly and the explicit solver's frequency bound both sum.
+pub(crate) fn beam_stiffnesses(
+    body: &Body,
+) -> impl Iterator<Item = Result<([usize; 2], SMatrix<f64, 12, 12>)>> + '_ {
+    body.beams.iter().map(|beam| {
+        let ends = [beam.a as usize, beam.b as usize];
+        let k = global_stiffness(beam, &body.material, &body.positions[ends[0]], &body.positions[ends[1]])?;
+        Ok((ends, k))
+    })
 }
 
 /// The beams of a body in the form the solvers apply them: end indices and kernels, stored

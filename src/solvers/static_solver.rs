@@ -25,8 +25,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, Par, Side};
 use nalgebra::{DMatrix, Vector3};
 
-use super::{check_dof_vector, check_no_floating, BeamNetwork};
-use crate::body::beam::global_stiffness;
+use super::{beam_stiffnesses, check_dof_vector, check_no_floating, BeamNetwork};
 use crate::body::{Body, DOFS_PER_ELEMENT};
 use crate::error::{Error, Result};
 
@@ -136,14 +135,8 @@ impl StaticSolver {
             }
         }
         let mut values = vec![0.0f64; row_idx.len()];
-        for beam in &body.beams {
-            let ends = [beam.a as usize, beam.b as usize];
-            let k = global_stiffness(
-                beam,
-                &body.material,
-                &body.positions[ends[0]],
-                &body.positions[ends[1]],
-            )?;
+        for stiffness in beam_stiffnesses(body) {
+            let (ends, k) = stiffness?;
             for (beta, &col_element) in ends.iter().enumerate() {
                 let rc = reduced_element[col_element];
                 if rc == usize::MAX {
