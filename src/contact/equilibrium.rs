@@ -130,6 +130,20 @@ pub struct Peaks {
     pub y: Vec<f64>,
     /// Loaded peak position along z, per candidate [m].
     pub z: Vec<f64>,
+    /// Peak level along y under the forces of every other grit, without the grit's own [m].
+    pub free_y: Vec<f64>,
+    /// How far the peak rises (towards the wheel, -y) per newton of its own normal force,
+    /// with its tangential force mu f_n: -(c_n + mu c_t) . y of its own column, >= 0 [m/N].
+    /// Zero where the peaks are not moved by a compliance (a rigid wheel, the explicit solver).
+    pub self_compliance: Vec<f64>,
+}
+
+impl Peaks {
+    /// Peaks at the levels `y` and positions `z`, not moved by their own forces.
+    pub fn fixed(y: Vec<f64>, z: Vec<f64>) -> Self {
+        let n = y.len();
+        Self { free_y: y.clone(), y, z, self_compliance: vec![0.0; n] }
+    }
 }
 
 /// Grit forces for a loaded state of the peaks, and the face level that balances them.
@@ -298,9 +312,18 @@ fn loaded_peaks(
     force_ratio: f64,
 ) -> Peaks {
     let displacement = peak_displacements(candidates.len(), compliance, forces, force_ratio);
+    let y: Vec<f64> = candidates.iter().zip(&displacement).map(|(c, d)| c.peak.y + d.y).collect();
+    let self_compliance: Vec<f64> = (0..candidates.len())
+        .map(|j| match compliance.column(j) {
+            Some(c) => (-(c.normal[j].y + force_ratio * c.tangential[j].y)).max(0.0),
+            None => 0.0,
+        })
+        .collect();
     Peaks {
-        y: candidates.iter().zip(&displacement).map(|(c, d)| c.peak.y + d.y).collect(),
+        free_y: y.iter().zip(&self_compliance).zip(forces).map(|((y, c), f)| y + c * f).collect(),
         z: candidates.iter().zip(&displacement).map(|(c, d)| c.peak.z + d.z).collect(),
+        y,
+        self_compliance,
     }
 }
 
@@ -350,11 +373,11 @@ impl<'a> ContactArc<'a> {
     /// there. [`ContactArc::evaluate`] then leaves their entries as they are (zero them).
     pub fn keep_reachable(&mut self, lowest_face: f64) {
         let peaks = self.peaks;
-        self.finished.retain(|&i| peaks.y[i] > lowest_face);
+        self.finished.retain(|&i| peaks.free_y[i] > lowest_face);
         let (reading, a_e, deepest) = (self.settings.cutting_arc, self.settings.effective_depth, self.deepest_level);
         self.cutting.retain(|&k| match reading {
-            CuttingArcReading::DeepestTip => deepest - peaks.y[k] < a_e,
-            CuttingArcReading::WorkpieceFace => lowest_face - peaks.y[k] < a_e,
+            CuttingArcReading::DeepestTip => deepest - peaks.free_y[k] < a_e,
+            CuttingArcReading::WorkpieceFace => lowest_face - peaks.free_y[k] < a_e,
         });
     }
 
@@ -363,13 +386,23 @@ impl<'a> ContactArc<'a> {
         self.deepest_level
     }
 
-    /// Whether cutting-arc grit k takes part for face level w.
-    fn in_band(&self, k: usize, face: f64) -> bool {
+    /// The largest normal force that cutting-arc grit k can carry and stay in the band for
+    /// face level w: its free peak lies within a_e of the band's reference level, less by its
+    /// own force times its self-compliance. Infinite for a grit that its own force does not
+    /// move; <= 0 (nothing) for one out of the band even unloaded.
+    fn band_capacity(&self, k: usize, face: f64) -> f64 {
         let level = match self.settings.cutting_arc {
             CuttingArcReading::DeepestTip => self.deepest_level,
             CuttingArcReading::WorkpieceFace => face,
         };
-        level - self.peaks.y[k] < self.settings.effective_depth
+        let margin = self.settings.effective_depth - (level - self.peaks.free_y[k]);
+        if margin <= 0.0 {
+            0.0
+        } else if self.peaks.self_compliance[k] > 0.0 {
+            margin / self.peaks.self_compliance[k]
+        } else {
+            f64::INFINITY
+        }
     }
 
     /// Grit forces and penetrations for face level w; writes into the slices and returns the
@@ -378,8 +411,11 @@ impl<'a> ContactArc<'a> {
         let s = self.settings;
         let mut total = 0.0;
         for &i in &self.finished {
-            let delta = self.peaks.y[i] - face;
-            let f = self.law.force(delta, self.candidates[i].sharpness);
+            let (f, delta) = self.law.yielding_force(
+                self.peaks.free_y[i] - face,
+                self.peaks.self_compliance[i],
+                self.candidates[i].sharpness,
+            );
             forces[i] = f;
             penetrations[i] = delta;
             total += f;
@@ -390,18 +426,21 @@ impl<'a> ContactArc<'a> {
         let z_far = self
             .cutting
             .iter()
-            .filter(|&&k| self.in_band(k, face) && base(k) > 0.0)
+            .filter(|&&k| self.band_capacity(k, face) > 0.0 && base(k) > 0.0)
             .map(|&k| self.peaks.z[k])
             .fold(0.0, f64::max);
         for &k in &self.cutting {
-            let (f, delta) = if self.in_band(k, face) {
+            // A grit that its Eq. 16 force would lift out of the band carries what keeps it on
+            // the band's edge (the set-valued reading of the band's end; docs/MODEL.md 7).
+            let capacity = self.band_capacity(k, face);
+            let (f, delta) = if capacity > 0.0 {
                 let chip = if z_far > 0.0 {
                     s.max_uncut_chip_thickness * (self.peaks.z[k] / z_far).min(1.0)
                 } else {
                     0.0
                 };
                 let delta = base(k) + chip;
-                (self.law.force(delta, self.candidates[k].sharpness), delta)
+                (self.law.force(delta, self.candidates[k].sharpness).min(capacity), delta)
             } else {
                 (0.0, 0.0)
             };

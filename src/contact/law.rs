@@ -38,6 +38,31 @@ impl ShawLaw {
         let contact_radius_sq = 2.0 * sharpness * d - d * d;
         self.scale * contact_radius_sq * self.sine
     }
+
+    /// The force and penetration of a tip that its own force lifts: f = f_c(delta_0 - c f),
+    /// for a free penetration delta_0 (the grit's reach without its own force) and a
+    /// self-compliance c >= 0 [m/N]. Unique, since f_c grows with delta: below the cap,
+    /// S c delta^2 - (2 rho_s S c + 1) delta + delta_0 = 0 with S = 3 sigma_y pi sin(arctan mu),
+    /// whose smaller root is taken in the cancellation-free form 2 delta_0 / (b + sqrt(b^2 -
+    /// 4 S c delta_0)); beyond delta = rho_s the force is the cap and delta = delta_0 - c f.
+    /// With c = 0 it is ([`ShawLaw::force`] (delta_0), delta_0) [N, m].
+    #[inline]
+    pub fn yielding_force(&self, free_penetration: f64, self_compliance: f64, sharpness: f64) -> (f64, f64) {
+        if free_penetration <= 0.0 {
+            return (0.0, free_penetration);
+        }
+        if self_compliance <= 0.0 {
+            return (self.force(free_penetration, sharpness), free_penetration);
+        }
+        let sc = self.scale * self.sine * self_compliance;
+        let cap = self.scale * self.sine * sharpness * sharpness;
+        if free_penetration - self_compliance * cap >= sharpness {
+            return (cap, free_penetration - self_compliance * cap);
+        }
+        let b = 2.0 * sharpness * sc + 1.0;
+        let delta = 2.0 * free_penetration / (b + (b * b - 4.0 * sc * free_penetration).max(0.0).sqrt());
+        (self.force(delta, sharpness), delta)
+    }
 }
 
 /// d f_c / d delta of [`shaw_force`] [N/m]: 6 sigma_y pi (rho_s - delta) sin(arctan mu) inside
@@ -115,6 +140,21 @@ mod tests {
         let at_tip = shaw_force(29e-6, 29e-6, 810e6, 0.5);
         assert_eq!(shaw_force(40e-6, 29e-6, 810e6, 0.5), at_tip);
         assert!(tip_overloaded(40e-6, 29e-6) && !tip_overloaded(20e-6, 29e-6));
+    }
+
+    #[test]
+    fn a_yielding_tip_balances_its_own_lift() {
+        let law = ShawLaw::new(810e6, 0.55);
+        let rho = 29e-6;
+        for (free, c) in [(5e-6, 1e-7), (8e-6, 1.1e-5), (2e-6, 1e-4), (40e-6, 1e-6), (29.5e-6, 3e-7)] {
+            let (f, delta) = law.yielding_force(free, c, rho);
+            // f = f_c(delta) and delta = free - c f, to rounding.
+            assert!((f - law.force(delta, rho)).abs() <= 1e-12 * f.max(1.0), "{free} {c}: {f} vs {}", law.force(delta, rho));
+            assert!((delta - (free - c * f)).abs() <= 1e-12 * free, "{free} {c}: {delta} vs {}", free - c * f);
+            assert!(f > 0.0 && f < law.force(free, rho) + 1e-15);
+        }
+        assert_eq!(law.yielding_force(5e-6, 0.0, rho), (law.force(5e-6, rho), 5e-6));
+        assert_eq!(law.yielding_force(-1e-6, 1e-6, rho).0, 0.0);
     }
 
     #[test]

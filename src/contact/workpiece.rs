@@ -71,7 +71,7 @@ impl<'a> WorkpieceLoad<'a> {
             face: 0.0,
             velocity: 0.0,
             carried: 0.0,
-            peaks: Peaks { y: vec![0.0; n], z: vec![0.0; n] },
+            peaks: Peaks::fixed(vec![0.0; n], vec![0.0; n]),
             forces: vec![0.0; n],
             penetrations: vec![0.0; n],
         };
@@ -88,6 +88,7 @@ impl<'a> WorkpieceLoad<'a> {
         for (k, g) in self.grits.iter().enumerate() {
             let p = g.peak + offset_displacement(u, g.element, &g.offset);
             self.peaks.y[k] = p.y;
+            self.peaks.free_y[k] = p.y;
             self.peaks.z[k] = p.z;
         }
     }
