@@ -203,6 +203,27 @@ pub enum CuttingArcReading {
     WorkpieceFace,
 }
 
+/// How the force ratio enters Shaw's law (paper Eq. 21; docs/MODEL.md section 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ShawFactorReading {
+    /// f_c = 3 sigma_y pi a^2 sin(arctan mu), Eq. 21 as printed: the normal force vanishes
+    /// as mu -> 0.
+    SineAsPrinted,
+    /// f_c = 3 sigma_y pi a^2 cos(arctan mu): the resultant of f_n and f_t = mu f_n is the
+    /// hardness 3 sigma_y times the contact area (Shaw's analogy), so f_n is its component
+    /// normal to the workpiece.
+    CosineResultant,
+}
+
+/// Which y_p,MAX enters Eq. 16 (docs/MODEL.md section 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PeakDepthReading {
+    /// y_p of the deepest A'-A grit, the one whose penetration is delta_MAX.
+    DeepestGrit,
+    /// The largest y_p over the A'-A grits in contact, as the symbol reads.
+    LargestInContact,
+}
+
 /// The grit-workpiece contact law (Shaw's hardness analogy, Eqs. 19-22, 27).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ContactParameters {
@@ -218,6 +239,10 @@ pub struct ContactParameters {
     pub johnson_cook: JohnsonCookState,
     /// Which grits take part on the A-B side. Default [`CuttingArcReading::WorkpieceFace`].
     pub cutting_arc: CuttingArcReading,
+    /// How mu enters Eq. 21. Default [`ShawFactorReading::SineAsPrinted`].
+    pub shaw_factor: ShawFactorReading,
+    /// Which y_p,MAX enters Eq. 16. Default [`PeakDepthReading::DeepestGrit`].
+    pub peak_depth: PeakDepthReading,
     /// Damping coefficient c of the contact (Eq. 22, made dimensionally sound as
     /// 2 c sqrt(k_c M_iw)); explicit solver only, it does not change the equilibrium [-].
     /// Default 0.5.
@@ -232,6 +257,8 @@ impl Default for ContactParameters {
             yield_stress: Some(810e6),
             johnson_cook: JohnsonCookState::default(),
             cutting_arc: CuttingArcReading::WorkpieceFace,
+            shaw_factor: ShawFactorReading::SineAsPrinted,
+            peak_depth: PeakDepthReading::DeepestGrit,
             damping: 0.5,
         }
     }

@@ -440,6 +440,8 @@ impl WheelModel {
             effective_depth: a_e,
             max_uncut_chip_thickness: chip,
             cutting_arc: c.cutting_arc,
+            shaw_factor: c.shaw_factor,
+            peak_depth: c.peak_depth,
             tolerance: parameters.solver.tolerance,
             max_iterations: 2000,
         })

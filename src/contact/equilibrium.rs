@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use super::law::{tip_overloaded, ShawLaw};
 use crate::error::{Error, Result};
-use crate::parameters::CuttingArcReading;
+use crate::parameters::{CuttingArcReading, PeakDepthReading, ShawFactorReading};
 
 /// A surface grit that may touch the workpiece.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -79,6 +79,10 @@ pub struct ContactSettings {
     pub max_uncut_chip_thickness: f64,
     /// Which grits take part on the A-B side.
     pub cutting_arc: CuttingArcReading,
+    /// How mu enters Shaw's law (Eq. 21).
+    pub shaw_factor: ShawFactorReading,
+    /// Which y_p,MAX enters Eq. 16.
+    pub peak_depth: PeakDepthReading,
     /// Relative change of the grit forces at which the iteration stops [-].
     pub tolerance: f64,
     /// Largest number of iterations.
@@ -360,7 +364,7 @@ impl<'a> ContactArc<'a> {
             candidates,
             peaks,
             settings,
-            law: ShawLaw::new(settings.yield_stress, settings.force_ratio),
+            law: ShawLaw::new(settings.yield_stress, settings.force_ratio, settings.shaw_factor),
             finished,
             cutting,
             deepest_level: peaks.y[deepest],
@@ -379,6 +383,11 @@ impl<'a> ContactArc<'a> {
             CuttingArcReading::DeepestTip => deepest - peaks.free_y[k] < a_e,
             CuttingArcReading::WorkpieceFace => lowest_face - peaks.free_y[k] < a_e,
         });
+    }
+
+    /// The grit law of these settings.
+    pub fn law(&self) -> &ShawLaw {
+        &self.law
     }
 
     /// Loaded level of the deepest finished-side peak [m].
@@ -410,19 +419,29 @@ impl<'a> ContactArc<'a> {
     pub fn evaluate(&self, face: f64, forces: &mut [f64], penetrations: &mut [f64]) -> f64 {
         let s = self.settings;
         let mut total = 0.0;
+        // The largest y_p over the finished-side grits in contact (for that reading of Eq. 16).
+        let mut largest_depth = f64::NEG_INFINITY;
         for &i in &self.finished {
             let (f, delta) = self.law.yielding_force(
                 self.peaks.free_y[i] - face,
                 self.peaks.self_compliance[i],
                 self.candidates[i].sharpness,
             );
+            if f > 0.0 {
+                largest_depth = largest_depth.max(self.candidates[i].depth);
+            }
             forces[i] = f;
             penetrations[i] = delta;
             total += f;
         }
         let peak_penetration = self.deepest_level - face;
+        let reference_depth = match s.peak_depth {
+            PeakDepthReading::DeepestGrit => self.deepest_depth,
+            PeakDepthReading::LargestInContact if largest_depth.is_finite() => largest_depth,
+            PeakDepthReading::LargestInContact => self.deepest_depth,
+        };
         // Eq. 16 without the chip term decides who reaches the farthest contact z_MAX of Eq. 17.
-        let base = |k: usize| peak_penetration + self.deepest_depth - self.candidates[k].depth;
+        let base = |k: usize| peak_penetration + reference_depth - self.candidates[k].depth;
         let z_far = self
             .cutting
             .iter()
@@ -590,6 +609,8 @@ mod tests {
             effective_depth: 10e-6,
             max_uncut_chip_thickness: 0.4e-6,
             cutting_arc: CuttingArcReading::DeepestTip,
+            shaw_factor: ShawFactorReading::SineAsPrinted,
+            peak_depth: PeakDepthReading::DeepestGrit,
             tolerance: 1e-9,
             max_iterations: 500,
         }

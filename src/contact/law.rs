@@ -1,15 +1,16 @@
 //! The single-grit contact law and the process relations it needs (paper Eqs. 5, 17-24, 27).
 
 use crate::error::{check_positive, check_range, Result};
-use crate::parameters::JohnsonCookState;
+use crate::parameters::{JohnsonCookState, ShawFactorReading};
 
 /// Shaw's hardness analogy with a viscoplastic workpiece (paper Eq. 21): the normal reaction
 /// on a spherical cutting edge of radius rho_s that penetrates delta,
-/// f_c = 3 sigma_y pi a^2 sin(arctan mu), with a^2 = rho_s^2 sin^2(arccos((rho_s - delta)/rho_s))
-/// = 2 rho_s delta - delta^2 [N]. Zero for delta <= 0; beyond delta = rho_s the contact radius
+/// f_c = 3 sigma_y pi a^2 phi(mu), with a^2 = rho_s^2 sin^2(arccos((rho_s - delta)/rho_s))
+/// = 2 rho_s delta - delta^2 and phi = sin(arctan mu) as printed or cos(arctan mu)
+/// ([`ShawFactorReading`]) [N]. Zero for delta <= 0; beyond delta = rho_s the contact radius
 /// stays rho_s (the tip model no longer holds: see [`tip_overloaded`]).
-pub fn shaw_force(delta: f64, sharpness: f64, yield_stress: f64, force_ratio: f64) -> f64 {
-    ShawLaw::new(yield_stress, force_ratio).force(delta, sharpness)
+pub fn shaw_force(delta: f64, sharpness: f64, yield_stress: f64, force_ratio: f64, reading: ShawFactorReading) -> f64 {
+    ShawLaw::new(yield_stress, force_ratio, reading).force(delta, sharpness)
 }
 
 /// [`shaw_force`] with the factors of one load case evaluated once (the contact iteration
@@ -18,14 +19,28 @@ pub fn shaw_force(delta: f64, sharpness: f64, yield_stress: f64, force_ratio: f6
 pub struct ShawLaw {
     /// 3 sigma_y pi [Pa].
     scale: f64,
-    /// sin(arctan mu) [-].
+    /// phi(mu): sin(arctan mu) or cos(arctan mu) [-].
     sine: f64,
 }
 
 impl ShawLaw {
-    /// The law for yield stress sigma_y [Pa] and force ratio mu [-].
-    pub fn new(yield_stress: f64, force_ratio: f64) -> Self {
-        Self { scale: 3.0 * yield_stress * std::f64::consts::PI, sine: force_ratio.atan().sin() }
+    /// The law for yield stress sigma_y [Pa], force ratio mu [-] and the reading of Eq. 21's
+    /// factor.
+    pub fn new(yield_stress: f64, force_ratio: f64, reading: ShawFactorReading) -> Self {
+        let factor = match reading {
+            ShawFactorReading::SineAsPrinted => force_ratio.atan().sin(),
+            ShawFactorReading::CosineResultant => force_ratio.atan().cos(),
+        };
+        Self { scale: 3.0 * yield_stress * std::f64::consts::PI, sine: factor }
+    }
+
+    /// d f_c / d delta [N/m]: 6 sigma_y pi (rho_s - delta) phi(mu) inside the tip, 0 beyond it
+    /// and out of contact.
+    pub fn stiffness(&self, delta: f64, sharpness: f64) -> f64 {
+        if delta <= 0.0 || delta >= sharpness {
+            return 0.0;
+        }
+        2.0 * self.scale * (sharpness - delta) * self.sine
     }
 
     /// f_c for penetration delta of a tip of radius rho_s = `sharpness` [N].
@@ -65,14 +80,6 @@ impl ShawLaw {
     }
 }
 
-/// d f_c / d delta of [`shaw_force`] [N/m]: 6 sigma_y pi (rho_s - delta) sin(arctan mu) inside
-/// the tip, 0 beyond it and out of contact.
-pub fn shaw_stiffness(delta: f64, sharpness: f64, yield_stress: f64, force_ratio: f64) -> f64 {
-    if delta <= 0.0 || delta >= sharpness {
-        return 0.0;
-    }
-    6.0 * yield_stress * std::f64::consts::PI * (sharpness - delta) * force_ratio.atan().sin()
-}
 
 /// Whether a penetration exceeds the spherical tip (delta > rho_s): the force is then capped
 /// and a warning is due.
@@ -125,26 +132,40 @@ pub fn wheel_angular_speed(cutting_speed: f64, wheel_diameter: f64) -> f64 {
 mod tests {
     use super::*;
 
+    const SINE: ShawFactorReading = ShawFactorReading::SineAsPrinted;
+
+    #[test]
+    fn the_cosine_reading_carries_the_normal_share_of_the_hardness_resultant() {
+        // f_n = H A cos(arctan mu), f_t = mu f_n: their resultant is H A, whatever mu.
+        let (delta, rho, s) = (5e-6, 29e-6, 810e6);
+        let full = 3.0 * s * std::f64::consts::PI * (2.0 * rho * delta - delta * delta);
+        for mu in [0.0, 0.3, 0.55, 1.0] {
+            let f_n = shaw_force(delta, rho, s, mu, ShawFactorReading::CosineResultant);
+            assert!(((f_n * f_n * (1.0 + mu * mu)).sqrt() / full - 1.0).abs() < 1e-12, "{mu}");
+        }
+        assert_eq!(shaw_force(delta, rho, s, 0.0, SINE), 0.0);
+    }
+
     #[test]
     fn shaw_force_matches_a_hand_computation() {
         // rho_s 29 um, delta 5 um, sigma_y 810 MPa, mu 0.49:
         // a^2 = 2*29*5 - 25 = 265 um^2; sin(atan 0.49) = 0.49/sqrt(1.2401) = 0.440015
         // f = 3 * 810e6 * pi * 265e-12 * 0.440015 = 0.890171 N.
-        let f = shaw_force(5e-6, 29e-6, 810e6, 0.49);
+        let f = shaw_force(5e-6, 29e-6, 810e6, 0.49, SINE);
         assert!((f - 0.890_171).abs() < 1e-5, "{f}");
     }
 
     #[test]
     fn shaw_force_is_zero_out_of_contact_and_capped_beyond_the_tip() {
-        assert_eq!(shaw_force(-1e-6, 29e-6, 810e6, 0.5), 0.0);
-        let at_tip = shaw_force(29e-6, 29e-6, 810e6, 0.5);
-        assert_eq!(shaw_force(40e-6, 29e-6, 810e6, 0.5), at_tip);
+        assert_eq!(shaw_force(-1e-6, 29e-6, 810e6, 0.5, SINE), 0.0);
+        let at_tip = shaw_force(29e-6, 29e-6, 810e6, 0.5, SINE);
+        assert_eq!(shaw_force(40e-6, 29e-6, 810e6, 0.5, SINE), at_tip);
         assert!(tip_overloaded(40e-6, 29e-6) && !tip_overloaded(20e-6, 29e-6));
     }
 
     #[test]
     fn a_yielding_tip_balances_its_own_lift() {
-        let law = ShawLaw::new(810e6, 0.55);
+        let law = ShawLaw::new(810e6, 0.55, ShawFactorReading::CosineResultant);
         let rho = 29e-6;
         for (free, c) in [(5e-6, 1e-7), (8e-6, 1.1e-5), (2e-6, 1e-4), (40e-6, 1e-6), (29.5e-6, 3e-7)] {
             let (f, delta) = law.yielding_force(free, c, rho);
@@ -162,8 +183,8 @@ mod tests {
         let (rho, s, mu) = (27e-6, 810e6, 0.45);
         for delta in [0.5e-6, 3e-6, 10e-6, 20e-6] {
             let h = 1e-10;
-            let numeric = (shaw_force(delta + h, rho, s, mu) - shaw_force(delta - h, rho, s, mu)) / (2.0 * h);
-            let exact = shaw_stiffness(delta, rho, s, mu);
+            let numeric = (shaw_force(delta + h, rho, s, mu, SINE) - shaw_force(delta - h, rho, s, mu, SINE)) / (2.0 * h);
+            let exact = ShawLaw::new(s, mu, SINE).stiffness(delta, rho);
             assert!((numeric / exact - 1.0).abs() < 1e-6, "{delta}: {numeric} vs {exact}");
         }
     }

@@ -7,7 +7,7 @@
 use nalgebra::Vector3;
 
 use super::equilibrium::{Candidate, ContactArc, ContactSettings, Peaks};
-use super::law::shaw_stiffness;
+use super::law::ShawLaw;
 use crate::body::{add_offset_force, offset_displacement, DOFS_PER_ELEMENT};
 use crate::solvers::ExternalLoad;
 
@@ -105,6 +105,7 @@ impl ExternalLoad for WorkpieceLoad<'_> {
         self.time += dt;
         self.update_peaks(displacement);
         let s = self.settings;
+        let law = ShawLaw::new(s.yield_stress, s.force_ratio, s.shaw_factor);
         let carried = match ContactArc::new(self.candidates, &self.peaks, &s) {
             Ok(arc) => arc.evaluate(self.face, &mut self.forces, &mut self.penetrations),
             Err(_) => {
@@ -121,8 +122,7 @@ impl ExternalLoad for WorkpieceLoad<'_> {
                 continue;
             }
             let sharpness = self.candidates[k].sharpness;
-            let k_c = shaw_stiffness(self.penetrations[k], sharpness, s.yield_stress, s.force_ratio)
-                .max(shaw_stiffness(1e-9, sharpness, s.yield_stress, s.force_ratio));
+            let k_c = law.stiffness(self.penetrations[k], sharpness).max(law.stiffness(1e-9, sharpness));
             block_stiffness += k_c;
             let m_iw = g.mass * self.mass / (g.mass + self.mass);
             let e = DOFS_PER_ELEMENT * g.element;
