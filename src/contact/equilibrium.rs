@@ -159,6 +159,12 @@ struct Reaction {
     peak_penetration: f64,
 }
 
+/// Iterations without a new smallest change after which the relaxation is halved.
+const STAGNATION: usize = 8;
+
+/// Smallest relaxation factor of the fixed point.
+const MIN_RELAXATION: f64 = 1.0 / 1048576.0;
+
 /// Solves the balanced state of `candidates` under `settings`, the iteration starting from
 /// no grit force.
 pub fn solve(
@@ -207,8 +213,13 @@ pub fn solve_from(
     let mut relaxation = 1.0;
     let mut previous_change = f64::INFINITY;
     let mut growing = 0;
+    let (mut best_change, mut since_best) = (f64::INFINITY, 0);
     let mut iterations = 0;
     let mut converged = false;
+    // The previous iteration's reaction, and the distance of the forces from the segment
+    // between it and the current one where that is what ended the iteration.
+    let mut previous_reaction: Option<Vec<f64>> = None;
+    let mut set_valued: Option<f64> = None;
     while iterations < settings.max_iterations {
         iterations += 1;
         let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio);
@@ -228,30 +239,61 @@ pub fn solve_from(
             converged = true;
             break;
         }
-        // Halve the step when the change stops shrinking (discrete contact-set switches).
+        // A grit whose entry into the band moves the balance past its own entry has no
+        // single-valued reaction: the reactions of two neighbouring iterates alternate, and the
+        // relaxed forces settle between them. They are balanced (the set-valued reading of the
+        // discontinuous law, as at a jump of the face level in `react`) once they lie, to the
+        // tolerance, on the segment between the two reactions, and the relaxed step has become
+        // smaller than the tolerance (so that the two iterates are neighbours to it).
+        if let Some(previous) = &previous_reaction {
+            let gap = segment_distance(&forces, previous, &reaction.forces);
+            if relaxation * change <= settings.tolerance * total && gap <= settings.tolerance * total {
+                set_valued = Some(gap);
+                converged = true;
+                break;
+            }
+        }
+        // Halve the step when the change stops shrinking: three growing changes in a row, or
+        // no new smallest change in STAGNATION iterations (a two-cycle of a grit at the end of
+        // the band, whose entry unloads the others enough to lift the face past it).
+        if change < best_change {
+            best_change = change;
+            since_best = 0;
+        } else {
+            since_best += 1;
+        }
         if change >= previous_change {
             growing += 1;
-            if growing >= 3 {
-                relaxation = (relaxation * 0.5_f64).max(1.0 / 64.0);
-                growing = 0;
-            }
         } else {
             growing = 0;
+        }
+        if growing >= 3 || since_best >= STAGNATION {
+            relaxation = (relaxation * 0.5_f64).max(MIN_RELAXATION);
+            growing = 0;
+            since_best = 0;
         }
         previous_change = change;
         for (f, g) in forces.iter_mut().zip(&reaction.forces) {
             *f += relaxation * (g - *f);
         }
+        previous_reaction = Some(reaction.forces);
         if compliance.is_rigid() {
             // A rigid wheel is balanced by the first reaction.
             converged = true;
             break;
         }
     }
-    // Report the state the final forces produce, and how far it is from them.
+    // Report the state the final forces produce, and how far it is from them; a set-valued
+    // balance reports the settled forces themselves.
     let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio);
-    let reaction = react(candidates, &peaks, settings, hint)?;
-    let mismatch: f64 = forces.iter().zip(&reaction.forces).map(|(a, b)| (a - b).abs()).sum();
+    let mut reaction = react(candidates, &peaks, settings, hint)?;
+    let mismatch: f64 = match set_valued {
+        Some(gap) => {
+            reaction.forces.clone_from(&forces);
+            gap
+        }
+        None => forces.iter().zip(&reaction.forces).map(|(a, b)| (a - b).abs()).sum(),
+    };
     let carried: f64 = reaction.forces.iter().sum();
     let residual = ((carried - total).abs()).max(mismatch) / total;
     let converged = converged && residual <= settings.tolerance.max(1e-12) * 10.0;
@@ -286,6 +328,18 @@ pub fn solve_from(
         converged,
         tip_overloaded: overloaded,
     })
+}
+
+/// L1 distance of `x` from the nearest point of the segment [a, b] in the Euclidean sense
+/// (an upper bound of the L1 distance from the segment).
+fn segment_distance(x: &[f64], a: &[f64], b: &[f64]) -> f64 {
+    let (mut along, mut length) = (0.0, 0.0);
+    for ((x, a), b) in x.iter().zip(a).zip(b) {
+        along += (x - a) * (b - a);
+        length += (b - a) * (b - a);
+    }
+    let t = if length > 0.0 { (along / length).clamp(0.0, 1.0) } else { 0.0 };
+    x.iter().zip(a).zip(b).map(|((x, a), b)| (x - (a + t * (b - a))).abs()).sum()
 }
 
 /// Displacement of every peak from the spun state under the grit forces.
@@ -670,6 +724,74 @@ mod tests {
         let z_min = |s: &Equilibrium| s.contacts.iter().map(|c| c.z).fold(f64::MAX, f64::min);
         assert!(z_min(&heavy) < z_min(&light));
         assert!(heavy.peak_penetration > light.peak_penetration);
+    }
+
+    /// A wheel rigid but for one grit, whose peak rises `lift` [m/N] under its own force.
+    struct OneLooseGrit {
+        columns: Vec<GritColumn>,
+    }
+
+    impl OneLooseGrit {
+        fn new(n: usize, loose: usize, lift: f64) -> Self {
+            let columns = (0..n)
+                .map(|j| {
+                    let mut normal = vec![Vector3::zeros(); n];
+                    if j == loose {
+                        normal[j] = Vector3::new(0.0, -lift, 0.0);
+                    }
+                    GritColumn { normal, tangential: vec![Vector3::zeros(); n] }
+                })
+                .collect();
+            Self { columns }
+        }
+    }
+
+    impl Compliance for OneLooseGrit {
+        fn ensure_columns(&mut self, _: &[usize]) -> Result<()> {
+            Ok(())
+        }
+        fn column(&self, candidate: usize) -> Option<&GritColumn> {
+            Some(&self.columns[candidate])
+        }
+    }
+
+    #[test]
+    fn a_loose_cutting_arc_grit_that_its_force_lifts_out_of_the_band_stays_on_its_edge() {
+        // Seeds 8, 16 and 19 of A46I8V cycled for 2000 iterations on such a grit: with its
+        // Eq. 16 force it rose out of the a_e band, without it fell back in.
+        let grits = row();
+        let loose = 12; // z = 1 mm, inside the band of the rigid row (which ends at 1.5 mm)
+        let mut s = settings(10.0);
+        s.cutting_arc = CuttingArcReading::WorkpieceFace;
+        let rigid = solve(&grits, &mut RigidWheel, &s).unwrap();
+        let alone = rigid.contacts.iter().find(|c| c.candidate == loose).expect("in contact when rigid").force;
+        // 12 um per newton: its rigid-wheel force would lift it far beyond a_e = 10 um.
+        let lift = 12e-6;
+        assert!(alone * lift > s.effective_depth, "{alone} N");
+        let state = solve(&grits, &mut OneLooseGrit::new(grits.len(), loose, lift), &s).unwrap();
+        assert!(state.converged, "residual {} after {} iterations", state.residual, state.iterations);
+        let carried: f64 = state.contacts.iter().map(|c| c.force).sum();
+        assert!((carried / 10.0 - 1.0).abs() < 1e-9, "{carried}");
+        let f = state.contacts.iter().find(|c| c.candidate == loose).expect("still in contact").force;
+        // On the band's edge: the face minus its loaded peak is a_e.
+        let loaded = grits[loose].peak.y - lift * f;
+        assert!(f > 0.0 && f < alone, "{f} of {alone}");
+        assert!(((state.face - loaded) / s.effective_depth - 1.0).abs() < 1e-6, "{} vs {}", state.face - loaded, s.effective_depth);
+    }
+
+    #[test]
+    fn a_loose_finished_side_grit_carries_the_force_that_balances_its_own_lift() {
+        let grits = row();
+        let loose = 9; // z = -0.5 mm
+        let s = settings(10.0);
+        // 20 um per newton: 40 times the law's compliance near the tip; a plain fixed point diverges.
+        let lift = 20e-6;
+        let state = solve(&grits, &mut OneLooseGrit::new(grits.len(), loose, lift), &s).unwrap();
+        assert!(state.converged && state.iterations < 50, "residual {} after {} iterations", state.residual, state.iterations);
+        let c = state.contacts.iter().find(|c| c.candidate == loose).expect("in contact");
+        let law = ShawLaw::new(s.yield_stress, s.force_ratio, s.shaw_factor);
+        let delta = grits[loose].peak.y - lift * c.force - state.face;
+        assert!((law.force(delta, 29e-6) / c.force - 1.0).abs() < 1e-6, "{} vs {}", law.force(delta, 29e-6), c.force);
     }
 
     #[test]
