@@ -58,6 +58,9 @@ pub struct ContactOutputs {
     pub residual: f64,
     /// Whether every wheel of the ensemble reached the tolerance.
     pub converged: bool,
+    /// Wheels that did not reach the tolerance: they are left out of every mean and standard
+    /// deviation (all wheels are used, and `converged` is false, only if none converged) [-].
+    pub unconverged_wheels: u32,
     /// Whether a grit penetrated beyond its spherical tip (delta > rho_s): the tip model no
     /// longer holds there and its force is capped (a warning).
     pub tip_overloaded: bool,
@@ -150,8 +153,11 @@ fn mean_std(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (mean, var.sqrt())
 }
 
-/// Ensemble outputs from the wheel results (means over the wheels, in wheel order).
-fn summarise(parameters: &ModelParameters, loads: &Loads, a_e: f64, results: &[WheelResult]) -> ContactOutputs {
+/// Ensemble outputs from the wheel results (means over the converged wheels, in wheel order;
+/// over all of them if none converged).
+fn summarise(parameters: &ModelParameters, loads: &Loads, a_e: f64, all: &[WheelResult]) -> ContactOutputs {
+    let good: Vec<WheelResult> = all.iter().filter(|r| r.equilibrium.converged).cloned().collect();
+    let results = if good.is_empty() { all } else { &good[..] };
     let mean = |f: &dyn Fn(&WheelResult) -> f64| mean_std(results.iter().map(f));
     let (contact_length, contact_length_std) = mean(&|r| r.equilibrium.contact_length);
     let (peak_penetration, peak_penetration_std) = mean(&|r| r.equilibrium.peak_penetration);
@@ -176,8 +182,9 @@ fn summarise(parameters: &ModelParameters, loads: &Loads, a_e: f64, results: &[W
         force_max: mean(&|r| r.force_max).0,
         apparent_pressure: if contact_length > 0.0 { loads.normal_force / contact_length } else { 0.0 },
         contact_stiffness: mean(&|r| r.contact_stiffness).0,
-        residual: results.iter().map(|r| r.equilibrium.residual).fold(0.0, f64::max),
-        converged: results.iter().all(|r| r.equilibrium.converged),
+        residual: all.iter().map(|r| r.equilibrium.residual).fold(0.0, f64::max),
+        converged: all.iter().all(|r| r.equilibrium.converged),
+        unconverged_wheels: all.iter().filter(|r| !r.equilibrium.converged).count() as u32,
         tip_overloaded: results.iter().any(|r| r.equilibrium.tip_overloaded),
         pressure_profile,
     }

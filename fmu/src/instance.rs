@@ -402,8 +402,12 @@ impl Instance {
             Some(o) if !o.converged => self.report(
                 status::WARNING,
                 &format!(
-                    "{function}: the equilibrium did not reach the tolerance: forceResidual = {:e} (allowed: <= {:e})",
-                    o.residual, self.parameters.solver.tolerance
+                    "{function}: {} of {} wheels did not reach the tolerance and are left out of the means{}: forceResidual = {:e} (allowed: <= {:e})",
+                    o.unconverged_wheels,
+                    self.parameters.ensemble.wheels,
+                    if o.unconverged_wheels == self.parameters.ensemble.wheels { " (none converged: the outputs are the means of all)" } else { "" },
+                    o.residual,
+                    self.parameters.solver.tolerance
                 ),
             ),
             Some(o) if o.tip_overloaded => self.report(

@@ -42,6 +42,7 @@ fn seeds() -> Vec<Vec<u8>> {
         contact_stiffness: 1.27e9,
         residual: 2.2e-8,
         converged: true,
+        unconverged_wheels: 0,
         tip_overloaded: false,
         pressure_profile: [1e6; PRESSURE_PROFILE_POINTS],
     };

@@ -6,7 +6,7 @@ use grinding_contact::model::{
     pressure_profile_positions, ContactOutputs, PRESSURE_PROFILE_POINTS,
 };
 use grinding_contact::parameters::{
-    CuttingArcReading, FractureAmplitudeRule, Loads, ModelParameters, SolverKind,
+    CuttingArcReading, FractureAmplitudeRule, Loads, ModelParameters, PeakDepthReading, ShawFactorReading, SolverKind,
 };
 
 /// FMI 2.0 causality.
@@ -106,9 +106,27 @@ pub const CUTTING_ARC_TYPE: EnumerationType = EnumerationType {
     ],
 };
 
+/// How mu enters Shaw's law, paper Eq. 21 (`ContactParameters::shaw_factor`).
+pub const SHAW_FACTOR_TYPE: EnumerationType = EnumerationType {
+    name: "ShawFactor",
+    items: &[
+        ("sineAsPrinted", 1, "f_c = 3 sigma_y pi a^2 sin(arctan mu), Eq. 21 as printed"),
+        ("cosineResultant", 2, "f_c = 3 sigma_y pi a^2 cos(arctan mu): the resultant of f_n and f_t is the hardness times the area"),
+    ],
+};
+
+/// Which y_p,MAX enters paper Eq. 16 (`ContactParameters::peak_depth`).
+pub const PEAK_DEPTH_TYPE: EnumerationType = EnumerationType {
+    name: "PeakDepth",
+    items: &[
+        ("deepestGrit", 1, "y_p of the deepest A'-A grit"),
+        ("largestInContact", 2, "the largest y_p over the A'-A grits in contact"),
+    ],
+};
+
 /// Every Enumeration type the table uses.
-pub fn enumerations() -> [&'static EnumerationType; 3] {
-    [&SOLVER_TYPE, &FRACTURE_RULE_TYPE, &CUTTING_ARC_TYPE]
+pub fn enumerations() -> [&'static EnumerationType; 5] {
+    [&SOLVER_TYPE, &FRACTURE_RULE_TYPE, &CUTTING_ARC_TYPE, &SHAW_FACTOR_TYPE, &PEAK_DEPTH_TYPE]
 }
 
 /// How a variable reaches the library value it maps to.
@@ -484,6 +502,13 @@ pub fn variables() -> Vec<Variable> {
             OutputBoolean(|o| o.converged),
             "whether every wheel of the ensemble reached the tolerance",
         ),
+        Variable::new(
+            27,
+            "nUnconverged",
+            "ContactOutputs.unconverged_wheels",
+            OutputInteger(|o| o.unconverged_wheels as i32),
+            "wheels of the ensemble that did not reach the tolerance; they are left out of every mean (all are used only if none converged)",
+        ),
     ];
     let z = pressure_profile_positions();
     for i in 0..PRESSURE_PROFILE_POINTS {
@@ -682,6 +707,36 @@ pub fn variables() -> Vec<Variable> {
                 true
             },
         }, "which grits take part on the A-B side"),
+        Variable::new(1059, "shawFactor", "ModelParameters.contact.shaw_factor", ParameterEnumeration {
+            ty: &SHAW_FACTOR_TYPE,
+            get: |p| match p.contact.shaw_factor {
+                ShawFactorReading::SineAsPrinted => 1,
+                ShawFactorReading::CosineResultant => 2,
+            },
+            set: |p, x| {
+                p.contact.shaw_factor = match x {
+                    1 => ShawFactorReading::SineAsPrinted,
+                    2 => ShawFactorReading::CosineResultant,
+                    _ => return false,
+                };
+                true
+            },
+        }, "how mu enters Shaw's law (Eq. 21)"),
+        Variable::new(1065, "peakDepth", "ModelParameters.contact.peak_depth", ParameterEnumeration {
+            ty: &PEAK_DEPTH_TYPE,
+            get: |p| match p.contact.peak_depth {
+                PeakDepthReading::DeepestGrit => 1,
+                PeakDepthReading::LargestInContact => 2,
+            },
+            set: |p, x| {
+                p.contact.peak_depth = match x {
+                    1 => PeakDepthReading::DeepestGrit,
+                    2 => PeakDepthReading::LargestInContact,
+                    _ => return false,
+                };
+                true
+            },
+        }, "which y_p,MAX enters Eq. 16"),
         Variable::new(1058, "contactDamping", "ModelParameters.contact.damping", ParameterReal {
             get: |p| p.contact.damping, set: |p, x| p.contact.damping = x,
         }, "damping coefficient c of the contact (Eq. 22); explicit solver only")
