@@ -23,6 +23,12 @@ pub struct CaseRow {
     pub l_c_mm: f64,
     /// Standard deviation of l_c over the wheels [mm].
     pub l_c_std_mm: f64,
+    /// Standard error of the mean l_c, std / sqrt(converged wheels) [mm].
+    pub l_c_sem_mm: f64,
+    /// Wheels of the ensemble.
+    pub wheels: u32,
+    /// Wheels that did not converge (left out of the means).
+    pub unconverged_wheels: u32,
     /// l_g [mm].
     pub l_g_mm: f64,
     /// a_e [um].
@@ -82,6 +88,10 @@ pub fn case_row(case: &ValidationCase, parameters: &ModelParameters, outputs: &C
         case: case.name.clone(),
         l_c_mm: outputs.contact_length * 1e3,
         l_c_std_mm: outputs.contact_length_std * 1e3,
+        l_c_sem_mm: outputs.contact_length_std * 1e3
+            / f64::from((parameters.ensemble.wheels - outputs.unconverged_wheels).max(1)).sqrt(),
+        wheels: parameters.ensemble.wheels,
+        unconverged_wheels: outputs.unconverged_wheels,
         l_g_mm: outputs.geometric_contact_length * 1e3,
         a_e_um: outputs.effective_depth * 1e6,
         delta_max_um: outputs.peak_penetration * 1e6,
@@ -185,6 +195,22 @@ pub fn run_cases(cases: &[ValidationCase], wheels: u32, progress: &dyn Fn(&str))
     Ok(rows)
 }
 
+/// Mean |error| of the model's l_c [%] over the rows of one wheel that have an experiment,
+/// and its standard error from the cases' standard errors (independent wheels per case):
+/// sqrt(sum (100 sem_i / exp_i)^2) / n.
+pub fn mean_error_uncertainty(rows: &[CaseRow], wheel: &str) -> Option<(f64, f64)> {
+    let terms: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r.case.starts_with(wheel))
+        .filter_map(|r| Some((100.0 * (r.l_c_mm / r.exp_l_c_mm? - 1.0).abs(), 100.0 * r.l_c_sem_mm / r.exp_l_c_mm?)))
+        .collect();
+    if terms.is_empty() {
+        return None;
+    }
+    let n = terms.len() as f64;
+    Some((terms.iter().map(|t| t.0).sum::<f64>() / n, terms.iter().map(|t| t.1 * t.1).sum::<f64>().sqrt() / n))
+}
+
 /// Mean and worst |error| [%] of the rows of one wheel that have an experiment.
 pub fn wheel_errors(rows: &[CaseRow], wheel: &str, pick: impl Fn(&CaseRow) -> Option<f64>) -> Option<(f64, f64)> {
     let errors: Vec<f64> = rows
@@ -207,20 +233,21 @@ fn opt(value: Option<f64>, precision: usize) -> String {
 pub fn format_table(rows: &[CaseRow]) -> String {
     let mut out = String::new();
     out.push_str(&format!(
-        "{:<12} {:>6} {:>13} {:>7} {:>6} {:>6} {:>7} {:>6} {:>7} {:>6} {:>6} {:>7} {:>7} {:>6} {:>7}\n",
-        "case", "exp", "model l_c", "err%", "paper", "l_g", "err%", "RoweQi", "err%", "dMAX", "paper", "N_c", "paper", "G_dyn", "defl"
+        "{:<12} {:>6} {:>13} {:>5} {:>7} {:>6} {:>6} {:>7} {:>6} {:>7} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>7} {:>5}\n",
+        "case", "exp", "model l_c", "std", "err%", "paper", "l_g", "err%", "RoweQi", "err%", "dMAX", "paper", "N_c", "paper", "G_dyn", "exp", "defl", "wheel"
     ));
     out.push_str(&format!(
-        "{:<12} {:>6} {:>13} {:>7} {:>6} {:>6} {:>7} {:>6} {:>7} {:>6} {:>6} {:>7} {:>7} {:>6} {:>7}\n",
-        "", "mm", "mm", "", "mm", "mm", "", "mm", "", "um", "um", "", "", "1/mm2", "um"
+        "{:<12} {:>6} {:>13} {:>5} {:>7} {:>6} {:>6} {:>7} {:>6} {:>7} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>7} {:>5}\n",
+        "", "mm", "mean ± s.e.", "mm", "", "mm", "mm", "", "mm", "", "um", "um", "", "", "1/mm2", "1/mm2", "um", "s"
     ));
     for r in rows {
         let err = |model: f64| r.exp_l_c_mm.map(|e| 100.0 * (model / e - 1.0));
         out.push_str(&format!(
-            "{:<12} {:>6} {:>6.2} ± {:<4.2} {:>7} {:>6} {:>6.2} {:>7} {:>6.2} {:>7} {:>6.2} {:>6} {:>7.1} {:>7} {:>6.2} {:>7.3}\n",
+            "{:<12} {:>6} {:>6.2} ± {:<4.2} {:>5.2} {:>7} {:>6} {:>6.2} {:>7} {:>6.2} {:>7} {:>6.2} {:>6} {:>7.1} {:>7} {:>6.2} {:>6} {:>7.3} {:>5}\n",
             r.case,
             opt(r.exp_l_c_mm, 2),
             r.l_c_mm,
+            r.l_c_sem_mm,
             r.l_c_std_mm,
             opt(r.error_percent, 1),
             opt(r.paper_dem_l_c_mm, 2),
@@ -233,7 +260,13 @@ pub fn format_table(rows: &[CaseRow]) -> String {
             r.n_contacts,
             opt(r.paper_dem_n_contacts, 1),
             r.g_dyn_per_mm2,
+            opt(r.exp_g_dyn_per_mm2, 2),
             r.deflection_max_um,
+            if r.unconverged_wheels == 0 {
+                r.wheels.to_string()
+            } else {
+                format!("{}-{}", r.wheels, r.unconverged_wheels)
+            },
         ));
     }
     let mut wheels: Vec<String> = Vec::new();
@@ -250,6 +283,9 @@ pub fn format_table(rows: &[CaseRow]) -> String {
         };
         out.push_str(&format!("{w}:\n"));
         out.push_str(&line("DEM model", &|r| Some(r.l_c_mm)));
+        if let Some((mean, se)) = mean_error_uncertainty(rows, &w) {
+            out.push_str(&format!("  {:<10} mean |error| {mean:5.1}% ± {se:.1}% (standard error from the wheels)\n", ""));
+        }
         if rows.iter().any(|r| r.case.starts_with(&w) && r.exp_l_c_mm.is_some()) {
             out.push_str(&line("paper DEM", &|r| r.paper_dem_l_c_mm));
             out.push_str(&line("l_g", &|r| Some(r.l_g_mm)));
