@@ -191,6 +191,7 @@ class Series:
     time: np.ndarray
     values: dict
     units: dict
+    log: list = dataclasses.field(default_factory=list)  # (simulator, status, message) from the FMUs
 
     def __getitem__(self, key):
         return self.values[key]
@@ -262,16 +263,23 @@ def run_fmpy(structure, stop_time, extra=()):
     """Run the same structure with an fmpy master loop of FMU2Slave instances, stepping as
     libcosim's fixed-step algorithm does."""
     from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 
     variables = check_structure(structure)
     names = recorded(structure, variables, extra)
+    log = []
+
+    def logger(environment, instance, status, category, message):
+        log.append((instance.decode(), status, message.decode()))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
     slaves = {}
     for sim in structure.simulators.values():
         description = read_model_description(str(sim.source))
         slave = FMU2Slave(guid=description.guid, unzipDirectory=extract(str(sim.source)),
                           modelIdentifier=description.coSimulation.modelIdentifier, instanceName=sim.name)
-        slave.instantiate()
+        slave.instantiate(callbacks=callbacks)
         slaves[sim.name] = slave
 
     def get(sim, var):
@@ -321,4 +329,47 @@ def run_fmpy(structure, stop_time, extra=()):
             finally:
                 slave.freeInstance()
     units = {name: variables[name.split('.', 1)[0]][name.split('.', 1)[1]].unit for name in names}
-    return Series(time, values, units)
+    return Series(time, values, units, log)
+
+
+MACHINE_DIR = pathlib.Path(__file__).resolve().parent
+
+
+def lay_out(run_dir, grinding_contact_fmu, structure=MACHINE_DIR / "OspSystemStructure.xml"):
+    """A folder that runs as is: the structure file, SurfaceGrinder.fmu built by pythonfmu
+    from machine/SurfaceGrinder.py, and a copy of GrindingContact.fmu. Returns the
+    structure file's path there."""
+    import shutil
+    import subprocess
+    import sys
+
+    run_dir = pathlib.Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    grinding_contact_fmu = pathlib.Path(grinding_contact_fmu)
+    if not grinding_contact_fmu.is_file():
+        raise FileNotFoundError(f"GrindingContact FMU {grinding_contact_fmu} not found (scripts/test-fmu packs it)")
+    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(MACHINE_DIR / "SurfaceGrinder.py"),
+                    "-d", str(run_dir)], check=True, stdout=subprocess.DEVNULL)
+    shutil.copyfile(grinding_contact_fmu, run_dir / "GrindingContact.fmu")
+    shutil.copyfile(structure, run_dir / "OspSystemStructure.xml")
+    return run_dir / "OspSystemStructure.xml"
+
+
+def parameter(structure, variables, simulator, name):
+    """A parameter's value in the structure: its InitialValue there, else its start value."""
+    sim = structure.simulators[simulator]
+    if name in sim.initial_values:
+        return sim.initial_values[name][1]
+    from fmpy import read_model_description
+
+    for v in read_model_description(str(sim.source)).modelVariables:
+        if v.name == name:
+            return float(v.start) if v.type == "Real" else int(v.start)
+    raise StructureError(f"{simulator}.{name}: no such variable")
+
+
+def program_duration(structure, variables):
+    """The machine's whole infeed program: (infeed + spark-out passes) x one pass's time."""
+    value = lambda name: parameter(structure, variables, "machine", name)
+    passes = value("infeedPasses") + value("sparkOutPasses")
+    return passes * (value("workpieceLength") + 2 * value("overrun")) / value("workSpeed")
