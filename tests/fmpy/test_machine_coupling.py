@@ -1,0 +1,165 @@
+"""GrindingContact.fmu in a machine-tool simulation: the SurfaceGrinder FMU (pythonfmu, built
+here from machine/SurfaceGrinder.py) and GrindingContact coupled by machine/OspSystemStructure.xml,
+run by libcosim and by the fmpy master (docs/MACHINE.md)."""
+
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import FMU_PATH, ROOT, Log, Model
+
+sys.path.insert(0, str(ROOT / "machine"))
+import analysis  # noqa: E402
+import cosim  # noqa: E402
+
+EXTRA = ("machine.machineDeflection", "machine.contactApproach", "machine.tablePosition", "machine.passNumber",
+         "contact.lc", "contact.deltaMax", "contact.Gdyn")
+
+
+@pytest.fixture(scope="module")
+def system(tmp_path_factory):
+    if not FMU_PATH.is_file():
+        pytest.fail(f"{FMU_PATH} not found: run scripts/test-fmu (it packs the FMU first)")
+    structure = cosim.read_structure(cosim.lay_out(tmp_path_factory.mktemp("machine"), FMU_PATH))
+    variables = cosim.check_structure(structure)
+    value = lambda name: cosim.parameter(structure, variables, "machine", name)
+    return structure, variables, value
+
+
+@pytest.fixture(scope="module")
+def runs(system):
+    structure, variables, _ = system
+    stop = cosim.program_duration(structure, variables)
+    return cosim.run_libcosim(structure, stop, EXTRA), cosim.run_fmpy(structure, stop, EXTRA)
+
+
+@pytest.fixture(scope="module")
+def pass_table(system, runs):
+    _, _, value = system
+    return analysis.passes(runs[0], value("workpieceLength"))
+
+
+def force_model(value):
+    return analysis.ForceModel(value("specificEnergy"), value("frictionCoefficient"), value("cuttingSpeed"),
+                               value("workSpeed"))
+
+
+def structure_with(system, tmp_path, old, new):
+    """The example's structure file with one text replaced, beside the same FMUs."""
+    structure = system[0]
+    text = structure.path.read_text()
+    assert old in text, f"{old!r} not in {structure.path}"
+    path = structure.path.parent / f"{tmp_path.name}.xml"
+    path.write_text(text.replace(old, new))
+    return cosim.read_structure(path)
+
+
+def test_libcosim_and_fmpy_masters_give_the_same_time_series(runs):
+    libcosim, fmpy = runs
+    np.testing.assert_allclose(libcosim.time, fmpy.time, rtol=0, atol=1e-12)  # libcosim counts ns
+    assert libcosim["machine.Fn"].max() > 10e3, "the pass never loaded the contact: nothing was compared"
+    for name in libcosim.values:
+        scale = max(np.abs(libcosim[name]).max(), 1e-300)
+        difference = np.abs(libcosim[name] - fmpy[name]).max()
+        assert difference <= 1e-12 * scale, f"{name}: libcosim and fmpy differ by {difference} (scale {scale})"
+
+
+def test_spark_out_force_decays_per_pass_as_machine_and_contact_springs_in_series(system, pass_table):
+    _, _, value = system
+    k_m, k_g = value("machineStiffness"), force_model(value).grinding_stiffness
+    spark_out = [p for p in pass_table if p.number >= value("infeedPasses") - 1 and p.normal_force > 1e3]
+    assert len(spark_out) >= 5, f"only {len(spark_out)} passes above 1 N/mm from the last infeed pass on"
+    for previous, this in zip(spark_out, spark_out[1:]):
+        measured = this.normal_force / previous.normal_force
+        predicted = analysis.spark_out_ratio(previous, this, k_m, k_g)
+        assert measured < 0.9, f"pass {this.number}: F_n' fell only by the factor {measured}"
+        assert abs(measured / predicted - 1) < 0.05, (
+            f"pass {this.number}: F_n'(n)/F_n'(n-1) = {measured:.4f}, springs in series (M6) give {predicted:.4f}")
+
+
+def test_machine_approach_uses_the_contact_stiffness_of_the_previous_step(runs):
+    series = runs[0]
+    force = series["machine.Fn"]
+    used = np.concatenate([[0.0], series["contact.contactStiffness"][:-1]])
+    loaded = (force > 0) & (used > 0)
+    assert loaded.sum() > 1000
+    np.testing.assert_allclose(series["machine.contactApproach"][loaded], force[loaded] / used[loaded], rtol=1e-12)
+
+
+def test_steady_pass_equals_grinding_contact_alone_at_the_same_loads(system, runs, pass_table):
+    structure, _, value = system
+    series = runs[0]
+    steady = next(p for p in pass_table if p.number == value("infeedPasses") - 1)
+    # After the spark-in a pass removes the infeed: a_e = a, F_n' = K_g a, x = F_n'/k_m.
+    a, k_g = value("infeedDepth"), force_model(value).grinding_stiffness
+    assert steady.depth == pytest.approx(a, rel=0.01)
+    assert steady.normal_force == pytest.approx(k_g * steady.depth, rel=1e-9)
+    assert steady.deflection == pytest.approx(steady.normal_force / value("machineStiffness"), rel=0.01)
+
+    k = steady.steps[len(steady.steps) // 2]  # the contact's outputs at k answer the loads of k - 1
+    loads = {"Fn": series["machine.Fn"][k - 1], "Ft": series["machine.Ft"][k - 1], "a": series["machine.ae"][k - 1]}
+    model = Model(FMU_PATH)
+    alone = model.new("alone")
+    parameters = {name: v for name, (_, v) in structure.simulators["contact"].initial_values.items()}
+    assert parameters["useMachineStiffness"] is False
+    model.initialise(alone, parameters=parameters, loads=loads)
+    outputs = model.get(alone, ["lc", "deltaMax", "contactStiffness", "Gdyn", "ae"])
+    alone.terminate()
+    alone.freeInstance()
+    assert outputs["ae"] == loads["a"]
+    for name in ("lc", "deltaMax", "contactStiffness", "Gdyn"):
+        assert series[f"contact.{name}"][k] == pytest.approx(outputs[name], rel=1e-12), name
+
+
+def test_force_model_defaults_are_the_fit_to_the_papers_a46i8v_medium_cases(system):
+    _, _, value = system
+    fit = analysis.force_model_from_cases("A46I8V", "M")
+    assert value("specificEnergy") == pytest.approx(fit.specific_energy, rel=1e-4)
+    assert value("frictionCoefficient") == pytest.approx(fit.friction_coefficient, rel=1e-12)
+    # Eq. 24's k_m, as data/process.csv gives it (N/(mm um) -> N/m^2).
+    row = next(line for line in (ROOT / "data" / "process.csv").read_text().splitlines() if ",k_m," in line)
+    assert value("machineStiffness") == pytest.approx(float(row.split(",")[2]) * 1e9, rel=1e-12)
+
+
+def test_unit_mismatch_is_refused_naming_both_units(system, tmp_path):
+    bad = structure_with(system, tmp_path, '<Variable simulator="machine" name="Fn"/>',
+                         '<Variable simulator="machine" name="machineDeflection"/>')
+    with pytest.raises(cosim.StructureError, match=r"machine\.machineDeflection -> contact\.Fn: unit 'm' feeds unit 'N/m'"):
+        cosim.run_libcosim(bad, 0.01)
+    with pytest.raises(cosim.StructureError, match="unit 'm' feeds unit 'N/m'"):
+        cosim.run_fmpy(bad, 0.01)
+
+
+def test_unset_input_is_refused(system, tmp_path):
+    bad = structure_with(system, tmp_path, '<Variable simulator="contact" name="a"/>',
+                         '<Variable simulator="contact" name="lg"/>')
+    with pytest.raises(cosim.StructureError) as refused:
+        cosim.check_structure(bad)
+    message = str(refused.value)
+    assert "input contact.a (Real, unit 'm') is unset: connect an output to it or give it an InitialValue" in message
+    assert "machine.ae -> contact.lg: the target has causality 'output', must be 'input'" in message
+
+
+def test_unknown_variable_is_refused(system, tmp_path):
+    bad = structure_with(system, tmp_path, 'name="contactStiffness"/>\n      <Variable simulator="machine"',
+                         'name="contactStifness"/>\n      <Variable simulator="machine"')
+    with pytest.raises(cosim.StructureError, match="source of contact.contactStifness: 'contact' has no variable 'contactStifness'"):
+        cosim.check_structure(bad)
+
+
+def test_machine_refuses_a_parameter_out_of_range_naming_it(system):
+    structure = system[0]
+    model = Model(structure.simulators["machine"].source)
+    log = Log()
+    # pythonfmu passes no category: record the message only.
+    log._log = lambda environment, instance, status, category, message: log.records.append((status, "", message.decode()))
+    log.callbacks.logger = type(log.callbacks.logger)(log._log)
+    machine = model.new("machine", log=log, logging_on=True)
+    machine.setupExperiment(startTime=0.0)
+    model.set(machine, {"wheelheadMass": -1.0})
+    machine.enterInitializationMode()
+    with pytest.raises(Exception):
+        machine.exitInitializationMode()
+    assert "wheelheadMass = -1.0: must be finite and > 0" in log.text()
+    machine.freeInstance()
