@@ -2,6 +2,8 @@
 here from machine/SurfaceGrinder.py) and GrindingContact coupled by machine/OspSystemStructure.xml,
 run by libcosim and by the fmpy master (docs/MACHINE.md)."""
 
+import os
+import pathlib
 import sys
 
 import numpy as np
@@ -163,3 +165,43 @@ def test_machine_refuses_a_parameter_out_of_range_naming_it(system):
         machine.exitInitializationMode()
     assert "wheelheadMass = -1.0: must be finite and > 0" in log.text()
     machine.freeInstance()
+
+
+def test_machine_fmu_runs_in_a_c_host_with_libpython_preloaded(system, tmp_path):
+    """Another importer than fmpy or libcosim: a C host with no Python of its own. The pythonfmu
+    binary calls the Python C API of the process, so the host must load libpython first. In
+    the first pass at mid-workpiece F_n' = a / (1/K_g + 1/k_m + 1/k_c) (docs/MACHINE.md M3)."""
+    import shutil
+    import subprocess
+    import sysconfig
+    import zipfile
+
+    from fmpy import read_model_description
+
+    libdir = pathlib.Path(sysconfig.get_config_var("LIBDIR"))
+    names = [sysconfig.get_config_var(n) for n in ("INSTSONAME", "LDLIBRARY") if sysconfig.get_config_var(n)]
+    libpython = next((libdir / n for n in names if (libdir / n).is_file()), libdir / names[0])
+    if not sysconfig.get_config_var("Py_ENABLE_SHARED") or not libpython.is_file():
+        pytest.skip(f"this Python has no shared libpython ({libpython}) to preload")
+    if shutil.which("gcc") is None:
+        pytest.skip("no gcc to build the C host")
+    structure, _, value = system
+    fmu = structure.simulators["machine"].source
+    unzipped = tmp_path / "fmu"
+    zipfile.ZipFile(fmu).extractall(unzipped)
+    description = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in description.modelVariables}
+    host = tmp_path / "c_host"
+    subprocess.run(["gcc", "-O1", "-o", str(host), str(ROOT / "tests" / "fmpy" / "c_host.c"), "-ldl"], check=True)
+    binary = unzipped / "binaries" / "linux64" / "SurfaceGrinder.so"
+    k_c = 1.2e9
+    args = [str(host), str(binary), description.guid, (unzipped / "resources").as_uri(), str(vr["Fn"]),
+            str(vr["contactStiffness"]), repr(k_c)]
+    without = subprocess.run(args, capture_output=True, text=True, timeout=60)
+    assert without.returncode != 0 and "undefined symbol" in without.stdout, without.stdout + without.stderr
+    run = subprocess.run(args, capture_output=True, text=True, timeout=60, env={**os.environ, "LD_PRELOAD": str(libpython)})
+    assert run.returncode == 0, run.stdout + run.stderr
+    force = float(run.stdout.split("Fn ")[-1])
+    k_g = force_model(value).grinding_stiffness
+    expected = value("infeedDepth") / (1 / k_g + 1 / value("machineStiffness") + 1 / k_c)
+    assert force == pytest.approx(expected, rel=0.005)
