@@ -2,7 +2,9 @@
 
 - `read_structure` reads OspSystemStructure.xml (the connections, the initial values, the
   step size); `check_structure` holds it against the FMUs' modelDescription.xml and refuses
-  a connection of mismatched units or types, a wrong direction, or an input left unset;
+  a connection of mismatched units or types, a wrong direction, an unknown variable, or an
+  input left unset (neither connected nor given an InitialValue: it would run silently at
+  its start value, e.g. GrindingContact's loads of case M-10);
 - `run_libcosim` runs the file with libcosim (libcosimpy);
 - `run_fmpy` runs the same file with an fmpy master loop (FMU2Slave) that steps like
   libcosim's fixed-step algorithm: every simulator steps from the same inputs, then every
@@ -208,7 +210,8 @@ class Series:
 
 
 def recorded(structure, variables, extra=()):
-    """What to record: both ends of every connection's source, then `extra` ("sim.var")."""
+    """What to record: the source (output) of every connection, which is also what its
+    input holds after the step, then `extra` ("sim.var")."""
     names = []
     for c in structure.connections:
         names.append(f"{c.source[0]}.{c.source[1]}")

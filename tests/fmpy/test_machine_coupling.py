@@ -47,6 +47,14 @@ def force_model(value):
                                value("workSpeed"))
 
 
+def machine_log():
+    """A Log for the machine FMU: pythonfmu passes no category, so only the message is kept."""
+    log = Log()
+    log._log = lambda environment, instance, status, category, message: log.records.append((status, "", message.decode()))
+    log.callbacks.logger = type(log.callbacks.logger)(log._log)
+    return log
+
+
 def structure_with(system, tmp_path, old, new):
     """The example's structure file with one text replaced, beside the same FMUs."""
     structure = system[0]
@@ -153,10 +161,7 @@ def test_unknown_variable_is_refused(system, tmp_path):
 def test_machine_refuses_a_parameter_out_of_range_naming_it(system):
     structure = system[0]
     model = Model(structure.simulators["machine"].source)
-    log = Log()
-    # pythonfmu passes no category: record the message only.
-    log._log = lambda environment, instance, status, category, message: log.records.append((status, "", message.decode()))
-    log.callbacks.logger = type(log.callbacks.logger)(log._log)
+    log = machine_log()
     machine = model.new("machine", log=log, logging_on=True)
     machine.setupExperiment(startTime=0.0)
     model.set(machine, {"wheelheadMass": -1.0})
@@ -164,6 +169,21 @@ def test_machine_refuses_a_parameter_out_of_range_naming_it(system):
     with pytest.raises(Exception):
         machine.exitInitializationMode()
     assert "wheelheadMass = -1.0: must be finite and > 0" in log.text()
+    machine.freeInstance()
+
+
+def test_machine_refuses_a_step_that_is_not_a_whole_number_of_internal_steps(system):
+    structure = system[0]
+    model = Model(structure.simulators["machine"].source)
+    log = machine_log()
+    machine = model.new("machine", log=log, logging_on=True)
+    machine.setupExperiment(startTime=0.0)
+    machine.enterInitializationMode()
+    machine.exitInitializationMode()
+    machine.doStep(0.0, 5e-4)  # 10 internal steps: accepted
+    with pytest.raises(Exception):
+        machine.doStep(5e-4, 3.3e-4)
+    assert "step size 0.00033 s: must be a whole multiple (>= 1) of internalStep = 5e-05 s" in log.text()
     machine.freeInstance()
 
 
