@@ -67,10 +67,18 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--grinding-contact", required=True, help="GrindingContact.fmu")
     parser.add_argument("--out", required=True, help="output folder")
+    parser.add_argument("--wheels", type=int, help="nWheels of the contact (the structure file's: 1)")
     args = parser.parse_args()
     out = pathlib.Path(args.out)
     start = time.perf_counter()
-    structure = cosim.read_structure(cosim.lay_out(out / "system", args.grinding_contact))
+    path = cosim.lay_out(out / "system", args.grinding_contact)
+    if args.wheels is not None:
+        text = path.read_text()
+        old = '<InitialValue variable="nWheels"><Integer value="1"/></InitialValue>'
+        if old not in text or args.wheels < 1:
+            raise SystemExit(f"--wheels {args.wheels}: must be >= 1, and {path} must set nWheels to 1 as shipped")
+        path.write_text(text.replace(old, old.replace('"1"', f'"{args.wheels}"')))
+    structure = cosim.read_structure(path)
     variables = cosim.check_structure(structure)
     stop = cosim.program_duration(structure, variables)
     t0 = time.perf_counter()
