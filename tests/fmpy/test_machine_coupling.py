@@ -225,3 +225,47 @@ def test_machine_fmu_runs_in_a_c_host_with_libpython_preloaded(system, tmp_path)
     k_g = force_model(value).grinding_stiffness
     expected = value("infeedDepth") / (1 / k_g + 1 / value("machineStiffness") + 1 / k_c)
     assert force == pytest.approx(expected, rel=0.005)
+
+
+MACHINE_ALONE = """<?xml version="1.0" encoding="UTF-8"?>
+<OspSystemStructure xmlns="http://opensimulationplatform.com/MSMI/OSPSystemStructure" version="0.1">
+  <StartTime>0.0</StartTime>
+  <BaseStepSize>0.0005</BaseStepSize>
+  <Algorithm>fixedStep</Algorithm>
+  <Simulators>
+    <Simulator name="machine" source="SurfaceGrinder.fmu">
+      <InitialValues>
+        <InitialValue variable="contactStiffness"><Real value="{k_c!r}"/></InitialValue>
+      </InitialValues>
+    </Simulator>
+  </Simulators>
+</OspSystemStructure>
+"""
+
+
+def test_spark_in_and_spark_out_with_a_constant_contact_stiffness_are_geometric_with_ratio_m7(system):
+    """The machine alone with k_c fixed (an InitialValue instead of the connection): every
+    spark-out pass keeps the same fraction q = K_g/(K_g + k_e) of the force (M7), and the
+    spark-in approaches a_e = a with the same q (M3, M4)."""
+    structure, _, value = system
+    k_c = 1.2e9
+    path = structure.path.parent / "machine_alone.xml"
+    path.write_text(MACHINE_ALONE.format(k_c=k_c))
+    alone = cosim.read_structure(path)
+    variables = cosim.check_structure(alone)
+    extra = ("machine.Fn", "machine.ae", "machine.machineDeflection", "machine.tablePosition", "machine.passNumber")
+    series = cosim.run_libcosim(alone, cosim.program_duration(alone, variables), extra)
+    assert np.array_equal(series["machine.Fn"], cosim.run_fmpy(alone, cosim.program_duration(alone, variables), extra)["machine.Fn"])
+    k_m, k_g, a = value("machineStiffness"), force_model(value).grinding_stiffness, value("infeedDepth")
+    q = analysis.spark_out_ratio_constant(k_c, k_m, k_g)
+    length = value("workpieceLength")
+    middle = lambda p: np.where((series["machine.passNumber"] == p) & (np.abs(series["machine.tablePosition"] - length / 2) < length / 4))[0]
+    force = [series["machine.Fn"][middle(p)].mean() for p in range(int(series["machine.passNumber"].max()))]
+    spark_out = value("infeedPasses")
+    for n in range(spark_out, len(force)):
+        assert force[n] / force[n - 1] == pytest.approx(q, rel=0.01), f"spark-out pass {n}"
+    # Spark-in: the shortfall a - a_e shrinks by q per pass, from a q in the first pass.
+    depth = [series["machine.ae"][middle(p)].mean() for p in range(spark_out)]
+    for n in range(4):
+        assert a - depth[n] == pytest.approx(a * q ** (n + 1), rel=0.02), f"spark-in pass {n}"
+    assert force[spark_out - 1] == pytest.approx(k_g * a * (1 - q ** spark_out), rel=0.001)  # -> K_g a (M5)
