@@ -89,8 +89,15 @@ def read_structure(path):
     step_size = float(text("BaseStepSize"))
     if not step_size > 0:
         raise StructureError(f"{path}: BaseStepSize = {step_size}: must be > 0")
+    algorithm = text("Algorithm", "fixedStep")
+    if algorithm != "fixedStep":
+        raise StructureError(f"{path}: Algorithm = {algorithm}: the fmpy master steps as 'fixedStep' only")
     simulators = {}
     for node in root.iter(OSP + "Simulator"):
+        if node.get("stepSize") is not None and float(node.get("stepSize")) != step_size:
+            raise StructureError(
+                f"{path}: simulator {node.get('name')}: stepSize = {node.get('stepSize')}: "
+                f"the fmpy master steps every simulator with BaseStepSize = {step_size}")
         values = {}
         for value in node.iter(OSP + "InitialValue"):
             typed = [child for child in value if child.tag[len(OSP):] in TYPES]
