@@ -4,7 +4,8 @@ interrupted sweep resumes without rerunning what it finished, a bad study is ref
 anything runs.
 
 The study: 4 points (2 seeds x 2 loads, nWheels 1, a small slice so a wheel builds in about
-2 s) in 2 groups, plus one point whose wheel designation the FMU refuses. The direct runs are
+2 s) in 2 groups, plus one point whose wheel designation the FMU refuses and one that cannot
+converge (10 explicit time steps). The direct runs are
 one fresh instance per point, driven by conftest's Model, with the dressing shorthand written
 out by hand: the rows must not depend on the grouping, the cluster or the shorthand.
 """
@@ -46,28 +47,43 @@ Fn = [9.3e3, 16.4e3]
 wheel = "Z46I8V"
 dressing = "M"
 Fn = 9.3e3
+
+[[points]]
+wheel = "A46I8V"
+dressing = "M"
+solver = "explicit"
+maxSteps = 10
+Fn = 9.3e3
 """
 # The medium dressing of data/validation_cases.csv in SI, written out for the direct runs.
 MEDIUM = {"a_d": 20e-6, "f_d": 0.4e-3, "u_d": 2.0}
 GOOD = [{"seed": seed, "Fn": fn} for seed in (1, 2) for fn in (9.3e3, 16.4e3)]
+# Ten explicit time steps cannot balance the wheel: a row, converged false, with the warning.
+UNCONVERGED = {"seed": 1, "Fn": 9.3e3, "solver": 2, "maxSteps": 10}
 BAD_WHEEL_MESSAGE = 'abrasive "Z" is invalid'
+UNCONVERGED_MESSAGE = "fmi2DoStep: the equilibrium did not reach the tolerance"
 
 
-def point_values(seed, fn):
-    parameters = {"nWheels": 1, "h_s": 0.003, "b_s": 0.0015, "wheel": "A46I8V", "seed": seed, **MEDIUM}
+def point_values(seed, fn, **extra):
+    parameters = {"nWheels": 1, "h_s": 0.003, "b_s": 0.0015, "wheel": "A46I8V", "seed": seed, **MEDIUM, **extra}
     loads = {"Fn": fn, "Ft": 0.5 * fn, "a": 10e-6}
     return parameters, loads
+
+
+def direct_key(seed, fn, solver=1):
+    return (int(seed), float(fn), int(solver))
 
 
 @pytest.fixture(scope="module")
 def direct(model):
     """{(seed, Fn): outputs} of one fresh instance per point."""
     out = {}
-    for p in GOOD:
-        parameters, loads = point_values(p["seed"], p["Fn"])
+    for p in GOOD + [UNCONVERGED]:
+        extra = {k: v for k, v in p.items() if k not in ("seed", "Fn")}
+        parameters, loads = point_values(p["seed"], p["Fn"], **extra)
         slave = model.new(f"direct-{p['seed']}-{p['Fn']}")
         model.initialise(slave, parameters, loads)
-        out[(p["seed"], p["Fn"])] = model.get(slave)
+        out[direct_key(p["seed"], p["Fn"], p.get("solver", 1))] = model.get(slave)
         slave.terminate()
         slave.freeInstance()
     return out
@@ -90,15 +106,15 @@ def read_rows(path):
 
 
 def check_rows(model, direct, rows):
-    """The 4 good rows equal the direct runs in every output, bit for bit, and the bad point has
-    a row with the FMU's message."""
-    assert len(rows) == 5, [r["point"] for r in rows]
+    """The 4 good rows and the unconverged one equal the direct runs in every output, bit for
+    bit; the unconverged one and the bad point have rows with the FMU's message."""
+    assert len(rows) == 6, [r["point"] for r in rows]
     good = [r for r in rows if r["wheel"] == "A46I8V"]
     bad = [r for r in rows if r["wheel"] == "Z46I8V"]
-    assert len(good) == 4 and len(bad) == 1
+    assert len(good) == 5 and len(bad) == 1
     for r in good:
         assert r["error"] == ""
-        reference = direct[(int(r["seed"]), float(r["Fn"]))]
+        reference = direct[direct_key(r["seed"], r["Fn"], r["solver"])]
         got = {name: cell_value(model, name, r[name]) for name in model.outputs}
         differ = {k: (got[k], reference[k]) for k in model.outputs if got[k] != reference[k]}
         assert not differ, f"point {r['point']}: {differ}"
@@ -107,6 +123,10 @@ def check_rows(model, direct, rows):
             assert float(r[name]) == value, (name, r[name])
         assert float(r["Ft"]) == 0.5 * float(r["Fn"])
         assert r["dressing"] == "M"
+    unconverged = [r for r in good if r["solver"] == "2"]
+    assert len(unconverged) == 1 and unconverged[0]["converged"] == "false"
+    assert UNCONVERGED_MESSAGE in unconverged[0]["warning"], unconverged[0]["warning"]
+    assert all(r["warning"] == "" for r in good if r["solver"] == "1")
     assert BAD_WHEEL_MESSAGE in bad[0]["error"], bad[0]["error"]
     assert bad[0]["lc"] == ""
 
@@ -130,7 +150,7 @@ def study(tmp_path):
 def test_sweep_on_a_two_worker_local_cluster_gives_the_rows_of_direct_runs(model, direct, study, tmp_path):
     out = tmp_path / "out" / "rows.csv"
     result = run_sweep(study, "--workers", "2", "--out", out, check_rc=1)  # 1: a point failed
-    assert "5 points in 3 groups" in result.stdout
+    assert "6 points in 4 groups" in result.stdout
     assert "LocalCluster of 2 workers" in result.stdout
     check_rows(model, direct, read_rows(out))
     png = out.with_name("rows_lc_vs_Fn.png")
@@ -236,13 +256,13 @@ def test_an_interrupted_sweep_resumes_without_running_its_finished_points_again(
         except ProcessLookupError:
             pass
         first.wait(timeout=30)
-    assert 0 < len(finished) < 4, f"the first run was not interrupted mid-way: {len(finished)} good rows"
+    assert 0 < len(finished) < 5, f"the first run was not interrupted mid-way: {len(finished)} good rows"
     # The interrupted file is whole: complete rows only, each a finished point.
     interrupted = read_rows(out)
     assert all(r["lc"] != "" for r in interrupted if r["error"] == "")
 
     result = run_sweep(study, "--workers", "1", "--out", out, "--no-plot", check_rc=1)
-    assert f"resuming: {len(finished)} of 5 points already in" in result.stdout, result.stdout
+    assert f"resuming: {len(finished)} of 6 points already in" in result.stdout, result.stdout
     rows = read_rows(out)
     check_rows(model, direct, rows)
     by_key = {r["key"]: r for r in rows}
