@@ -5,9 +5,9 @@ anything runs.
 
 The study: 4 points (2 seeds x 2 loads, nWheels 1, a small slice so a wheel builds in about
 2 s) in 2 groups, plus one point whose wheel designation the FMU refuses and one that cannot
-converge (10 explicit time steps). The direct runs are
-one fresh instance per point, driven by conftest's Model, with the dressing shorthand written
-out by hand: the rows must not depend on the grouping, the cluster or the shorthand.
+converge (10 explicit time steps). The direct runs are one fresh instance per point, driven by
+conftest's Model, with the dressing shorthand written out by hand: the rows must not depend on
+the grouping, the cluster or the shorthand.
 """
 
 import csv
