@@ -14,4 +14,7 @@ pub use table::{
     Variability, Variable,
 };
 pub use units::{Unit, UNITS};
-pub use xml::{guid, model_description_xml, LOG_CATEGORIES, MODEL_IDENTIFIER, MODEL_NAME};
+pub use xml::{
+    date_time_utc, guid, model_description_xml, GENERATION_TOOL, LOG_CATEGORIES, MODEL_IDENTIFIER,
+    MODEL_NAME,
+};

@@ -1,6 +1,7 @@
 //! The writer of `modelDescription.xml` (FMI 2.0 Co-Simulation), generated from the variable
 //! table with quick-xml. The GUID is derived from the content: a 128-bit FNV-1a hash of the
-//! document written without the guid attribute.
+//! document written without the guid attribute and without generationDateAndTime (so that the
+//! GUID names the model's interface, which the shared library checks, not the packing time).
 
 use std::io;
 
@@ -11,6 +12,7 @@ use crate::table::{
     enumerations, variables, Causality, Initial, Value, VarType, Variability, Variable,
 };
 use crate::units::UNITS;
+use grinding_contact::parameters::ModelParameters;
 
 /// The model identifier (name of the shared library and of the C symbols' prefix-less FMU).
 pub const MODEL_IDENTIFIER: &str = "GrindingContact";
@@ -139,7 +141,11 @@ fn write_variable(xml: &mut Xml, v: &Variable) -> io::Result<()> {
     xml.close("ScalarVariable")
 }
 
-fn write_document(guid: Option<&str>) -> io::Result<String> {
+/// The generation tool, with the version of the crate that writes the description.
+pub const GENERATION_TOOL: &str =
+    concat!("GrindingContact package-fmu (grinding-contact-model-description ", env!("CARGO_PKG_VERSION"), ")");
+
+fn write_document(guid: Option<&str>, generation_date: Option<&str>) -> io::Result<String> {
     let vars = variables();
     let mut xml = Xml { writer: Writer::new_with_indent(Vec::new(), b' ', 2) };
     xml.writer.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
@@ -150,7 +156,12 @@ fn write_document(guid: Option<&str>) -> io::Result<String> {
     root.extend([
         attr("description", "DEM model of the grinding wheel-workpiece contact in surface grinding (quasi-static: every step is the balanced state for its loads)"),
         attr("version", env!("CARGO_PKG_VERSION")),
-        attr("generationTool", concat!("grinding-contact-model-description ", env!("CARGO_PKG_VERSION"))),
+        attr("generationTool", GENERATION_TOOL),
+    ]);
+    if let Some(date) = generation_date {
+        root.push(attr("generationDateAndTime", date));
+    }
+    root.extend([
         attr("variableNamingConvention", "structured"),
         attr("numberOfEventIndicators", "0"),
     ]);
@@ -217,9 +228,18 @@ fn write_document(guid: Option<&str>) -> io::Result<String> {
     }
     xml.close("LogCategories")?;
 
+    // The tolerance is the default of the `tolerance` parameter (the equilibrium residual):
+    // hosts that show or pass a DefaultExperiment tolerance see the one the model uses. The
+    // FMU does not take fmi2SetupExperiment's tolerance; the parameter sets it.
+    let tolerance = ModelParameters::default().solver.tolerance;
     xml.empty(
         "DefaultExperiment",
-        &[attr("startTime", "0"), attr("stopTime", "1"), attr("stepSize", "1")],
+        &[
+            attr("startTime", "0"),
+            attr("stopTime", "1"),
+            attr("stepSize", "1"),
+            attr("tolerance", format_real(tolerance)),
+        ],
     )?;
 
     xml.open("ModelVariables", &[])?;
@@ -269,7 +289,7 @@ fn fnv1a128(bytes: &[u8]) -> u128 {
 /// The GUID of the FMU: the hash of the model description written without a guid, formatted
 /// as `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}`.
 pub fn guid() -> io::Result<String> {
-    let h = fnv1a128(write_document(None)?.as_bytes());
+    let h = fnv1a128(write_document(None, None)?.as_bytes());
     let hex = format!("{h:032x}");
     Ok(format!(
         "{{{}-{}-{}-{}-{}}}",
@@ -281,9 +301,33 @@ pub fn guid() -> io::Result<String> {
     ))
 }
 
-/// The complete `modelDescription.xml`.
-pub fn model_description_xml() -> io::Result<String> {
-    write_document(Some(&guid()?))
+/// The complete `modelDescription.xml`; `generation_date` is its generationDateAndTime
+/// (xs:dateTime, e.g. from [`date_time_utc`]), left out when None.
+pub fn model_description_xml(generation_date: Option<&str>) -> io::Result<String> {
+    write_document(Some(&guid()?), generation_date)
+}
+
+/// A Unix time (seconds since 1970-01-01T00:00:00Z) as the xs:dateTime
+/// `YYYY-MM-DDThh:mm:ssZ` (the proleptic Gregorian calendar, days from the civil-date
+/// algorithm of H. Hinnant).
+pub fn date_time_utc(unix_seconds: i64) -> String {
+    let days = unix_seconds.div_euclid(86_400);
+    let second_of_day = unix_seconds.rem_euclid(86_400);
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let day_of_era = z.rem_euclid(146_097);
+    let year_of_era = (day_of_era - day_of_era / 1460 + day_of_era / 36_524 - day_of_era / 146_096) / 365;
+    let day_of_year = day_of_era - (365 * year_of_era + year_of_era / 4 - year_of_era / 100);
+    let month_index = (5 * day_of_year + 2) / 153;
+    let day = day_of_year - (153 * month_index + 2) / 5 + 1;
+    let month = if month_index < 10 { month_index + 3 } else { month_index - 9 };
+    let year = year_of_era + era * 400 + i64::from(month <= 2);
+    format!(
+        "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}Z",
+        second_of_day / 3600,
+        second_of_day % 3600 / 60,
+        second_of_day % 60
+    )
 }
 
 #[cfg(test)]
@@ -329,7 +373,7 @@ mod tests {
 
     #[test]
     fn every_parameter_start_in_the_xml_is_the_library_default() {
-        let xml = model_description_xml().expect("writes");
+        let xml = model_description_xml(None).expect("writes");
         let declared = scalar_variables(&xml);
         let defaults = ModelParameters::default();
         let loads = Loads::default();
@@ -401,7 +445,7 @@ mod tests {
 
     #[test]
     fn every_parameter_and_input_has_a_start_and_every_unit_is_declared() {
-        let xml = model_description_xml().expect("writes");
+        let xml = model_description_xml(None).expect("writes");
         for v in variables() {
             if v.causality() != Causality::Output || v.variability() == Variability::Constant {
                 assert!(v.start().is_some(), "{} needs a start value", v.name);
@@ -422,12 +466,37 @@ mod tests {
         let a = guid().expect("writes");
         assert_eq!(a, guid().expect("writes"));
         assert_eq!(a.len(), 38);
-        let xml = model_description_xml().expect("writes");
+        let xml = model_description_xml(None).expect("writes");
         assert!(xml.contains(&format!("guid=\"{a}\"")));
         // Another document gives another hash.
         assert_ne!(
             fnv1a128(xml.as_bytes()),
-            fnv1a128(write_document(None).expect("writes").as_bytes())
+            fnv1a128(write_document(None, None).expect("writes").as_bytes())
+        );
+        // The generation date is written but is no part of the GUID.
+        let dated = model_description_xml(Some("2026-01-02T03:04:05Z")).expect("writes");
+        assert!(dated.contains("generationDateAndTime=\"2026-01-02T03:04:05Z\""));
+        assert!(dated.contains(&format!("guid=\"{a}\"")));
+        assert!(!xml.contains("generationDateAndTime"));
+    }
+
+    #[test]
+    fn unix_times_are_written_as_utc_date_times() {
+        assert_eq!(date_time_utc(0), "1970-01-01T00:00:00Z");
+        // `date -u -d @951782400`: the leap day of 2000, a year divisible by 400.
+        assert_eq!(date_time_utc(951_782_400), "2000-02-29T00:00:00Z");
+        assert_eq!(date_time_utc(1_700_000_000), "2023-11-14T22:13:20Z");
+        assert_eq!(date_time_utc(4_107_542_399), "2100-02-28T23:59:59Z");
+        assert_eq!(date_time_utc(-1), "1969-12-31T23:59:59Z");
+    }
+
+    #[test]
+    fn default_experiment_carries_the_tolerance_parameter_default() {
+        let xml = model_description_xml(None).expect("writes");
+        let tolerance = format_real(ModelParameters::default().solver.tolerance);
+        assert!(
+            xml.contains(&format!("<DefaultExperiment startTime=\"0\" stopTime=\"1\" stepSize=\"1\" tolerance=\"{tolerance}\"/>")),
+            "{xml}"
         );
     }
 
