@@ -133,6 +133,11 @@ enum Command {
         #[arg(long)]
         json: Option<PathBuf>,
     },
+    /// Draw the FMU's icon (model.png: a wheel on a workpiece), as package-fmu packs it.
+    Icon {
+        /// The PNG file to write.
+        path: PathBuf,
+    },
     /// Run the twelve validation cases and print the table against the experiments.
     Validate {
         /// Number of random wheels per case (default: the model's).
@@ -306,6 +311,10 @@ fn run(command: Command) -> Result<(), String> {
             if let Some(path) = json {
                 write_json(&path, &figures)?;
             }
+        }
+        Command::Icon { path } => {
+            plots::write_icon(&path)?;
+            println!("wrote {}", path.display());
         }
         Command::Validate { wheels, from, json, plots: plot_dir } => {
             let rows: Vec<CaseRow> = match from {

@@ -30,6 +30,46 @@ pub fn write_validation_plots(dir: &Path, rows: &[CaseRow], _wheels: u32) -> Res
     Ok(())
 }
 
+/// Side of the square FMU icon, px.
+const ICON_SIZE: u32 = 200;
+
+/// The FMU icon `model.png`: a grinding wheel (bond with grains at its rim) on a workpiece,
+/// seen along the wheel axis, with the contact zone marked. The picture is fixed (no random
+/// numbers), so the same code writes the same bytes.
+pub fn write_icon(path: &Path) -> Result<(), String> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    let root = BitMapBackend::new(path, (ICON_SIZE, ICON_SIZE)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let size = ICON_SIZE as i32;
+    let (cx, cy, radius) = (size / 2, size / 2 - 14, 72);
+    let workpiece_top = cy + radius - 2;
+    // Workpiece, the wheel pressed slightly into it.
+    root.draw(&Rectangle::new([(8, workpiece_top), (size - 8, size - 12)], RGBColor(120, 130, 145).filled()))
+        .map_err(err)?;
+    // Wheel body (vitrified bond) and hub.
+    root.draw(&Circle::new((cx, cy), radius, RGBColor(196, 140, 84).filled())).map_err(err)?;
+    root.draw(&Circle::new((cx, cy), radius, BLACK.stroke_width(2))).map_err(err)?;
+    // Grains: three rings of dots, offset ring to ring like a packing.
+    for ring in 0..3 {
+        let r = f64::from(radius) - 6.0 - 9.0 * f64::from(ring);
+        let count = (2.0 * std::f64::consts::PI * r / 11.0).floor() as i32;
+        for k in 0..count {
+            let angle = (f64::from(k) + 0.5 * f64::from(ring % 2)) * 2.0 * std::f64::consts::PI / f64::from(count);
+            let (x, y) = (f64::from(cx) + r * angle.cos(), f64::from(cy) + r * angle.sin());
+            root.draw(&Circle::new((x.round() as i32, y.round() as i32), 3, RGBColor(90, 60, 35).filled()))
+                .map_err(err)?;
+        }
+    }
+    root.draw(&Circle::new((cx, cy), 16, RGBColor(80, 80, 80).filled())).map_err(err)?;
+    root.draw(&Circle::new((cx, cy), 5, WHITE.filled())).map_err(err)?;
+    // Contact zone: where wheel and workpiece meet.
+    root.draw(&Rectangle::new([(cx - 22, workpiece_top - 1), (cx + 22, workpiece_top + 3)], RED.filled()))
+        .map_err(err)?;
+    root.present().map_err(err)
+}
+
 /// Paper Fig. 14: contact length per case, model (mean ± std) against the experiment.
 fn contact_length_plot(path: &Path, rows: &[CaseRow]) -> Result<(), String> {
     let root = BitMapBackend::new(path, (1100, 600)).into_drawing_area();
