@@ -26,6 +26,15 @@ LOADS_M20 = {"Fn": 16.4e3, "Ft": 16.4e3 * 0.5, "a": 20e-6}
 # The ensemble is not the point of most tests: one wheel keeps initialisation short.
 TEST_PARAMETERS = {"nWheels": 1}
 
+
+
+def target_dir():
+    """Cargo's target directory: $CARGO_TARGET_DIR (relative to the working directory, as
+    cargo reads it) or target/ at the repository root."""
+    env = os.environ.get("CARGO_TARGET_DIR")
+    return pathlib.Path(env).resolve() if env else ROOT / "target"
+
+
 FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR = 0, 1, 2, 3
 
 
@@ -54,10 +63,11 @@ class Log:
 class Model:
     """The model description, the extracted FMU and helpers to drive instances of it."""
 
-    def __init__(self, path):
+    def __init__(self, path, unzipdir=None):
+        """`unzipdir`: an extracted copy to load the library from (default: extract `path`)."""
         self.path = path
         self.description = read_model_description(str(path))
-        self.unzipdir = extract(str(path))
+        self.unzipdir = unzipdir or extract(str(path))
         self.variables = {v.name: v for v in self.description.modelVariables}
         self.outputs = [v.name for v in self.description.modelVariables if v.causality == "output"]
 

@@ -1,11 +1,21 @@
-"""The packed FMU: what fmpy validate says, what the archive and the binary contain."""
+"""The packed FMU: what fmpy validate says, what the archive and the binary contain, the
+metadata hosts read (generation date and tool, default experiment, icon, documentation) and
+the packager's answers to bad input."""
 
+import datetime
+import os
+import pathlib
+import re
 import shutil
+import struct
 import subprocess
 import zipfile
 
 import pytest
+from fmpy import read_model_description
 from fmpy.validation import validate_fmu
+
+from conftest import ROOT, target_dir
 
 FMI2_FUNCTIONS = {
     "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
@@ -82,3 +92,93 @@ def test_binary_exports_exactly_the_fmi2_functions(model):
     out = subprocess.run([nm, "-D", "--defined-only", so], capture_output=True, text=True, check=True).stdout
     symbols = {line.split()[-1] for line in out.splitlines() if line.strip()}
     assert symbols == FMI2_FUNCTIONS
+
+
+def package_fmu(*args, env=None):
+    """Runs the release package-fmu (built by scripts/test-fmu) and returns the process."""
+    binary = target_dir() / "release" / "package-fmu"
+    assert binary.is_file(), f"{binary} not found: scripts/test-fmu builds the workspace first"
+    return subprocess.run([str(binary), *map(str, args)], capture_output=True, text=True,
+                          env={**os.environ, **(env or {})})
+
+
+def commit_time():
+    """The generationDateAndTime package-fmu writes: $SOURCE_DATE_EPOCH, else HEAD's commit time."""
+    seconds = os.environ.get("SOURCE_DATE_EPOCH") or subprocess.run(
+        ["git", "-C", str(ROOT), "log", "-1", "--format=%ct"], capture_output=True, text=True, check=True).stdout
+    return datetime.datetime.fromtimestamp(int(seconds), datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def crate_version(path):
+    return re.search(r'^version = "([^"]+)"', (ROOT / path).read_text(), re.M).group(1)
+
+
+def test_generation_date_is_the_commit_time_and_the_tool_names_its_version(model):
+    md = model.description
+    assert md.generationDateAndTime == commit_time()
+    version = crate_version("modelDescription/Cargo.toml")
+    assert md.generationTool == f"GrindingContact package-fmu (grinding-contact-model-description {version})"
+    assert md.version == crate_version("Cargo.toml")
+
+
+def test_default_experiment_gives_start_stop_step_and_the_models_tolerance(model):
+    experiment = model.description.defaultExperiment
+    assert (experiment.startTime, experiment.stopTime, experiment.stepSize) == ("0", "1", "1")
+    # The tolerance hosts read is the start value of the tolerance parameter the model uses.
+    assert float(experiment.tolerance) == float(model.variables["tolerance"].start)
+
+
+def png_size(data):
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR"
+    return struct.unpack(">II", data[16:24])
+
+
+def test_icon_is_the_png_the_projects_plotting_code_draws(model, tmp_path):
+    with zipfile.ZipFile(model.path) as z:
+        icon = z.read("model.png")
+    assert png_size(icon) == (200, 200)
+    # grindcontact icon (cli/src/plots.rs) draws the same picture byte for byte.
+    drawn = tmp_path / "model.png"
+    subprocess.run([str(target_dir() / "release" / "grindcontact"), "icon", str(drawn)], check=True,
+                   capture_output=True)
+    assert drawn.read_bytes() == icon
+
+
+def test_documentation_gives_the_generation_and_the_hosts_notes(model):
+    with zipfile.ZipFile(model.path) as z:
+        html = z.read("documentation/index.html").decode()
+    md = model.description
+    assert f"Generated {md.generationDateAndTime} by {md.generationTool}." in html
+    assert "own time point" in html
+    for v in md.modelVariables:
+        if v.type == "Enumeration":
+            assert f"<code>{v.name}</code>" in html, v.name
+
+
+def test_packing_is_reproducible_and_the_date_no_part_of_the_guid(model, tmp_path):
+    library = pathlib.Path(model.unzipdir) / "binaries" / "linux64" / "GrindingContact.so"
+    with zipfile.ZipFile(model.path) as z:
+        (tmp_path / "model.png").write_bytes(z.read("model.png"))
+    packs = []
+    for name in ("a.fmu", "b.fmu"):
+        run = package_fmu("--out", tmp_path / name, "--library", library, "--icon", tmp_path / "model.png",
+                          env={"SOURCE_DATE_EPOCH": "951782400"})
+        assert run.returncode == 0, run.stderr
+        packs.append((tmp_path / name).read_bytes())
+    assert packs[0] == packs[1]
+    description = read_model_description(str(tmp_path / "a.fmu"))
+    assert description.generationDateAndTime == "2000-02-29T00:00:00Z"
+    assert description.guid == model.description.guid
+
+
+def test_packager_names_what_is_wrong_with_its_input(tmp_path):
+    out = tmp_path / "x.fmu"
+    run = package_fmu("--out", out, "--library", tmp_path / "missing.so")
+    assert run.returncode != 0 and "--library" in run.stderr and "missing.so" in run.stderr
+    run = package_fmu("--out", out, env={"SOURCE_DATE_EPOCH": "yesterday"})
+    assert run.returncode != 0 and "SOURCE_DATE_EPOCH = 'yesterday' is no Unix time" in run.stderr
+    run = package_fmu("--out", out, "--icon", ROOT / "README.md")
+    assert run.returncode != 0 and "not a PNG" in run.stderr
+    run = package_fmu("--frobnicate")
+    assert run.returncode == 2 and "unknown argument '--frobnicate'" in run.stderr
+    assert not out.exists()
