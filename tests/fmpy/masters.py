@@ -71,9 +71,12 @@ def run_libcosim(fmu, variables, setup):
 
 
 def run_ecos(fmu, variables, setup):
-    from ecospy import EcosSimulation, EcosSimulationStructure
+    from ecospy import EcosLib, EcosSimulation, EcosSimulationStructure
     from ecospy.EcosParameterSet import EcosParameterSet
 
+    # Ecos logs what the FMU reports (fmi2Error and fmi2Warning among it) at its debug level
+    # only, and goes on after an fmi2Error: the caller checks the log.
+    EcosLib.set_log_level("debug")
     structure = EcosSimulationStructure()
     structure.add_model("contact", str(fmu))
     parameters = EcosParameterSet()
@@ -83,7 +86,8 @@ def run_ecos(fmu, variables, setup):
         add[variables[name].type](f"contact::{name}", value)
     structure.add_parameter_set("case", parameters)
     simulation = EcosSimulation(structure=structure, step_size=1.0)
-    simulation.init(parameter_set="case")
+    if not simulation.init(parameter_set="case"):
+        raise SystemExit(f"masters.py: Ecos could not initialise: {EcosLib.get_last_error()}")
 
     def outputs():
         out = {}

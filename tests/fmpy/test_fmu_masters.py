@@ -5,7 +5,7 @@ runs in a child process (tests/fmpy/masters.py).
 
 libcosim does not support FMI 2.0 Enumerations: it warns once per Enumeration parameter and
 leaves it at its start value, the default the README documents for OSP users. Any other
-warning fails the test, and so does any warning of Ecos.
+warning fails the test, and so does any warning or error in Ecos's log.
 """
 
 import json
@@ -70,5 +70,7 @@ def test_libcosim_steps_the_validation_case_to_fmpys_outputs_to_the_last_digit(m
 def test_ecos_steps_the_validation_case_to_fmpys_outputs_to_the_last_digit(model, reference, tmp_path):
     got, log = run_master("ecos", model, tmp_path)
     assert differences(got, fmpy_outputs(model, reference)) == []
-    # Ecos supports every variable type of the FMU: it has nothing to warn about.
+    # Ecos supports every variable type of the FMU: it has nothing to warn about, and the FMU
+    # reports no fmi2Warning or fmi2Error (Ecos logs those at its debug level, which
+    # masters.py turns on, and does not stop on them).
     assert not [line for line in log.splitlines() if re.search(r"warn|error", line, re.I)], log
