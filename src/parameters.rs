@@ -95,11 +95,17 @@ pub struct PackingParameters {
     /// Two elements of the dense packing are bonded when their gap is below this fraction of
     /// the sum of their radii [-]. Default 0.01.
     pub bond_tolerance: f64,
+    /// Where packings are cached on disk (`packing::cache`): empty for the default
+    /// (`$GRINDING_CONTACT_CACHE`, else `$XDG_CACHE_HOME/grinding-contact/packings`, else
+    /// `~/.cache/grinding-contact/packings`), `off` for none, or a directory. It changes how
+    /// fast a wheel is built, never the wheel. Default empty.
+    #[serde(default)]
+    pub cache: String,
 }
 
 impl Default for PackingParameters {
     fn default() -> Self {
-        Self { seed: 1, margin_in_grains: 1.5, bond_tolerance: 0.01 }
+        Self { seed: 1, margin_in_grains: 1.5, bond_tolerance: 0.01, cache: String::new() }
     }
 }
 

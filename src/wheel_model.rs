@@ -194,8 +194,10 @@ pub struct PackedWheel {
     pub slice: Slice,
     /// The sintered, bonded elements.
     pub packing: packing::Packing,
-    /// Wall time of the packing and bonding [s].
+    /// Wall time of the packing and bonding, or of reading it from the cache [s].
     pub build_s: f64,
+    /// Whether the packing was read from the cache.
+    pub from_cache: bool,
     /// The parameters the packing was made from.
     inputs: (crate::parameters::WheelParameters, crate::parameters::GeometryParameters, crate::parameters::PackingParameters),
 }
@@ -213,23 +215,46 @@ impl PackedWheel {
         // The undressed wheel: one grain beyond d_s / 2 (MODEL.md section 3).
         let start = Instant::now();
         let region = slice.region(d_g);
-        let packing = packing::sinter(&SinteringRequest {
+        let request = SinteringRequest {
             region: &region,
             sizes: GrainSizes { mean_diameter: d_g, half_range: properties.grain_size_half_range },
             volume_fraction: properties.volume_fraction,
             margin: pack.margin_in_grains * d_g,
             bond_tolerance: pack.bond_tolerance,
             seed,
-        })?;
+        };
+        // The cache gives the packing that sintering would give, bit for bit, or nothing.
+        let cache = match packing::cache::CacheLocation::resolve(&pack.cache) {
+            packing::cache::CacheLocation::Directory(d) => Some((d, packing::cache::key(&region, &request))),
+            packing::cache::CacheLocation::Off => None,
+        };
+        let cached = cache.as_ref().and_then(|(dir, key)| packing::cache::load(dir, key));
+        let from_cache = cached.is_some();
+        let packing = match cached {
+            Some(p) => p,
+            None => {
+                let p = packing::sinter(&request)?;
+                if let Some((dir, key)) = &cache {
+                    // A cache that cannot be written costs the next build its packing again.
+                    let _ = packing::cache::store(dir, key, &p);
+                }
+                p
+            }
+        };
         let build_s = start.elapsed().as_secs_f64();
-        let inputs = (parameters.wheel.clone(), parameters.geometry.clone(), parameters.packing.clone());
-        Ok(Self { seed, properties, slice, packing, build_s, inputs })
+        let mut packing_inputs = parameters.packing.clone();
+        packing_inputs.cache.clear();
+        let inputs = (parameters.wheel.clone(), parameters.geometry.clone(), packing_inputs);
+        Ok(Self { seed, properties, slice, packing, build_s, from_cache, inputs })
     }
 
     /// Whether `parameters` ask for this packing (same designation, geometry and packing
-    /// parameters; the dressing, process and contact may differ).
+    /// parameters but the cache location; the dressing, process and contact may differ).
     pub fn serves(&self, parameters: &ModelParameters) -> bool {
-        self.inputs.0 == parameters.wheel && self.inputs.1 == parameters.geometry && self.inputs.2 == parameters.packing
+        let same_packing = self.inputs.2.seed == parameters.packing.seed
+            && self.inputs.2.margin_in_grains == parameters.packing.margin_in_grains
+            && self.inputs.2.bond_tolerance == parameters.packing.bond_tolerance;
+        self.inputs.0 == parameters.wheel && self.inputs.1 == parameters.geometry && same_packing
     }
 }
 

@@ -81,3 +81,43 @@ fn the_validation_run_with_shared_packings_equals_separate_builds_on_any_thread_
     assert_eq!(one, separate);
     assert_eq!(with_threads(2), one);
 }
+
+/// A wheel whose packing comes from the disk cache is the wheel that sintering builds: the
+/// same outputs bit for bit, cold (entry written) and warm (entry read); a corrupt entry is
+/// rebuilt, never read.
+#[test]
+fn a_cached_wheel_is_the_built_wheel() {
+    let case = validation::case("A46I8V-C-10").unwrap();
+    let (mut parameters, loads) = validation::parameters_for_case(&case).unwrap();
+    parameters.ensemble.wheels = 1;
+    parameters.packing.seed = 5;
+    let dir = std::env::temp_dir().join(format!("gc-determinism-cache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let solve = |cache: &str| {
+        let mut p = parameters.clone();
+        p.packing.cache = cache.to_string();
+        let packed = grinding_contact::wheel_model::PackedWheel::pack(&p, p.packing.seed).unwrap();
+        let from_cache = packed.from_cache;
+        let mut wheel = grinding_contact::wheel_model::WheelModel::from_packing(&p, &packed).unwrap();
+        (wheel.solve(&p, &loads).unwrap(), from_cache)
+    };
+    let directory = dir.to_str().unwrap();
+    let (built, c0) = solve("off");
+    let (cold, c1) = solve(directory);
+    let (warm, c2) = solve(directory);
+    assert_eq!((c0, c1, c2), (false, false, true));
+    assert_eq!(built, cold);
+    assert_eq!(built, warm);
+    // Corrupt every entry: the next build sintering again gives the same wheel.
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let mut bytes = std::fs::read(&path).unwrap();
+        let mid = bytes.len() / 2;
+        bytes[mid] ^= 1;
+        std::fs::write(&path, bytes).unwrap();
+    }
+    let (rebuilt, c3) = solve(directory);
+    assert!(!c3);
+    assert_eq!(built, rebuilt);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

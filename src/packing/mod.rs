@@ -26,6 +26,7 @@
 //! Kept elements are sorted by (z, y, x), which gives the long thin wheel slice a small
 //! bandwidth. Everything is sequential and seeded (ChaCha8): bit-identical for a seed.
 
+pub mod cache;
 mod relax;
 mod statistics;
 #[cfg(test)]

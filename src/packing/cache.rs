@@ -1,0 +1,300 @@
+//! A cache of sintered wheel packings on disk (issue 11): a study that re-instantiates the
+//! same wheel pays for its packing only the first time.
+//!
+//! An entry is keyed by everything the packing depends on: the packing code's version
+//! ([`PACKING_VERSION`] and the crate version), the wheel segment, the grain sizes, V_g, the margin,
+//! the bond tolerance and the seed, written out as a text whose floats are their exact bits.
+//! The file name is a 64-bit hash of that text; the text itself is stored in the entry and
+//! compared on reading, so a hash collision cannot give a wrong wheel. Entries are written to
+//! a temporary file in the same directory and renamed into place (atomic on POSIX file
+//! systems). An entry that is truncated, corrupt (checksum), of another format or of another
+//! key is ignored and rewritten: a bad cache costs a rebuild, never a wrong wheel.
+//!
+//! Layout (little-endian): magic `GCPACK\0\0`, format u32, key length u32, key bytes, element
+//! count u64, positions (3 f64 each), radii (f64 each), bond count u64, bonds (2 u32 each),
+//! dense volume fraction f64, shrink factor f64, FNV-1a 64 checksum of everything before it.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+
+use super::{Packing, SinteringRequest};
+use crate::geometry::WheelSegment;
+
+/// Version of the packing algorithm: bump it whenever a change to `packing` (sintering,
+/// relaxation, bonding, shrink) can change the packing of a request, so that old entries are
+/// not served.
+pub const PACKING_VERSION: u32 = 1;
+
+/// Version of the file layout.
+const FORMAT: u32 = 1;
+
+const MAGIC: &[u8; 8] = b"GCPACK\0\0";
+
+/// The environment variable that overrides the default cache directory: a directory, or
+/// `off` to disable the cache.
+pub const CACHE_ENV: &str = "GRINDING_CONTACT_CACHE";
+
+/// Where packings are cached.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum CacheLocation {
+    /// No cache.
+    Off,
+    /// This directory.
+    Directory(PathBuf),
+}
+
+impl CacheLocation {
+    /// The location for a setting: `"off"` disables the cache, another non-empty text is the
+    /// directory; an empty one takes `$GRINDING_CONTACT_CACHE` (same rules), else
+    /// `$XDG_CACHE_HOME/grinding-contact/packings`, else `$HOME/.cache/grinding-contact/packings`,
+    /// else no cache.
+    pub fn resolve(setting: &str) -> Self {
+        let from = |text: &str| if text == "off" { Self::Off } else { Self::Directory(PathBuf::from(text)) };
+        if !setting.is_empty() {
+            return from(setting);
+        }
+        if let Some(v) = std::env::var_os(CACHE_ENV).filter(|v| !v.is_empty()) {
+            return from(&v.to_string_lossy());
+        }
+        let base = std::env::var_os("XDG_CACHE_HOME")
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+            .or_else(|| std::env::var_os("HOME").filter(|v| !v.is_empty()).map(|h| PathBuf::from(h).join(".cache")));
+        match base {
+            Some(b) => Self::Directory(b.join("grinding-contact").join("packings")),
+            None => Self::Off,
+        }
+    }
+}
+
+/// The key text of a request on a wheel segment: every input of the packing, floats as their
+/// bits.
+pub fn key(region: &WheelSegment, request: &SinteringRequest) -> String {
+    let bits = |x: f64| format!("{:016x}", x.to_bits());
+    format!(
+        "grinding-contact {} packing {PACKING_VERSION}; wheel segment centre_y {} radius {} cut_plane_y {} width {}; \
+         d_g {} half-range {}; V_g {}; margin {}; bond tolerance {}; seed {}",
+        env!("CARGO_PKG_VERSION"),
+        bits(region.centre_y),
+        bits(region.radius),
+        bits(region.cut_plane_y),
+        bits(region.width),
+        bits(request.sizes.mean_diameter),
+        bits(request.sizes.half_range),
+        bits(request.volume_fraction),
+        bits(request.margin),
+        bits(request.bond_tolerance),
+        request.seed
+    )
+}
+
+/// FNV-1a, 64 bits.
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+/// The entry's path for a key.
+pub fn entry_path(directory: &Path, key: &str) -> PathBuf {
+    directory.join(format!("{:016x}.gcpack", fnv1a64(key.as_bytes())))
+}
+
+/// The bytes of an entry.
+pub fn encode(key: &str, packing: &Packing) -> Vec<u8> {
+    let mut out = Vec::with_capacity(64 + key.len() + packing.positions.len() * 32 + packing.bonds.len() * 8);
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&FORMAT.to_le_bytes());
+    out.extend_from_slice(&(key.len() as u32).to_le_bytes());
+    out.extend_from_slice(key.as_bytes());
+    out.extend_from_slice(&(packing.positions.len() as u64).to_le_bytes());
+    for p in &packing.positions {
+        for c in [p.x, p.y, p.z] {
+            out.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for r in &packing.radii {
+        out.extend_from_slice(&r.to_le_bytes());
+    }
+    out.extend_from_slice(&(packing.bonds.len() as u64).to_le_bytes());
+    for [i, j] in &packing.bonds {
+        out.extend_from_slice(&i.to_le_bytes());
+        out.extend_from_slice(&j.to_le_bytes());
+    }
+    out.extend_from_slice(&packing.dense_volume_fraction.to_le_bytes());
+    out.extend_from_slice(&packing.shrink_factor.to_le_bytes());
+    let sum = fnv1a64(&out);
+    out.extend_from_slice(&sum.to_le_bytes());
+    out
+}
+
+/// Reads along a byte slice; every read checks the length.
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize) -> Option<&[u8]> {
+        let end = self.at.checked_add(n)?;
+        let s = self.bytes.get(self.at..end)?;
+        self.at = end;
+        Some(s)
+    }
+    fn u32(&mut self) -> Option<u32> {
+        Some(u32::from_le_bytes(self.take(4)?.try_into().ok()?))
+    }
+    fn u64(&mut self) -> Option<u64> {
+        Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
+    }
+    fn f64(&mut self) -> Option<f64> {
+        Some(f64::from_le_bytes(self.take(8)?.try_into().ok()?))
+    }
+}
+
+/// The packing of an entry's bytes, if they are a whole, uncorrupted entry of this format
+/// for exactly `key`.
+pub fn decode(bytes: &[u8], key: &str) -> Option<Packing> {
+    if bytes.len() < 8 + 8 {
+        return None;
+    }
+    let (body, sum) = bytes.split_at(bytes.len() - 8);
+    if fnv1a64(body) != u64::from_le_bytes(sum.try_into().ok()?) {
+        return None;
+    }
+    let mut r = Reader { bytes: body, at: 0 };
+    if r.take(8)? != MAGIC || r.u32()? != FORMAT {
+        return None;
+    }
+    let key_length = r.u32()? as usize;
+    if r.take(key_length)? != key.as_bytes() {
+        return None;
+    }
+    let n = usize::try_from(r.u64()?).ok()?;
+    // Bound the counts by the bytes there are before allocating.
+    if n.checked_mul(32)? > body.len() {
+        return None;
+    }
+    let mut positions = Vec::with_capacity(n);
+    for _ in 0..n {
+        positions.push(Vector3::new(r.f64()?, r.f64()?, r.f64()?));
+    }
+    let mut radii = Vec::with_capacity(n);
+    for _ in 0..n {
+        radii.push(r.f64()?);
+    }
+    let m = usize::try_from(r.u64()?).ok()?;
+    if m.checked_mul(8)? > body.len() {
+        return None;
+    }
+    let mut bonds = Vec::with_capacity(m);
+    for _ in 0..m {
+        let (i, j) = (r.u32()?, r.u32()?);
+        if i >= j || j as usize >= n {
+            return None;
+        }
+        bonds.push([i, j]);
+    }
+    let dense_volume_fraction = r.f64()?;
+    let shrink_factor = r.f64()?;
+    if r.at != body.len() {
+        return None;
+    }
+    Some(Packing { positions, radii, bonds, dense_volume_fraction, shrink_factor })
+}
+
+/// The cached packing of `key` in `directory`, if there is a good entry.
+pub fn load(directory: &Path, key: &str) -> Option<Packing> {
+    let bytes = std::fs::read(entry_path(directory, key)).ok()?;
+    decode(&bytes, key)
+}
+
+/// Stores a packing under `key` (atomically: a temporary file renamed into place). A failure
+/// to write leaves the cache as it was and is returned; callers may ignore it (the packing is
+/// good either way).
+pub fn store(directory: &Path, key: &str, packing: &Packing) -> std::io::Result<()> {
+    std::fs::create_dir_all(directory)?;
+    let path = entry_path(directory, key);
+    // Unique per process and thread, so that concurrent writers never share a temporary file.
+    let tmp = directory.join(format!(
+        ".{}.{}.{:?}.tmp",
+        path.file_name().and_then(|n| n.to_str()).unwrap_or("entry"),
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(&encode(key, packing))?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, &path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Packing {
+        Packing {
+            positions: vec![Vector3::new(1e-3, -2e-3, 0.5e-3), Vector3::new(0.1, 0.2, 0.3), Vector3::new(-1.0, 0.0, 1.0)],
+            radii: vec![1.5e-4, 1.6e-4, 1.7e-4],
+            bonds: vec![[0, 1], [1, 2]],
+            dense_volume_fraction: 0.61,
+            shrink_factor: 1.02,
+        }
+    }
+
+    #[test]
+    fn an_entry_reads_back_bit_for_bit() {
+        let p = sample();
+        assert_eq!(decode(&encode("k", &p), "k"), Some(p));
+    }
+
+    #[test]
+    fn bad_entries_are_ignored_never_misread() {
+        let p = sample();
+        let bytes = encode("key A", &p);
+        // Another key, every truncation, every single flipped byte.
+        assert_eq!(decode(&bytes, "key B"), None);
+        for n in 0..bytes.len() {
+            assert_eq!(decode(&bytes[..n], "key A"), None, "truncated to {n}");
+        }
+        for i in 0..bytes.len() {
+            let mut b = bytes.clone();
+            b[i] ^= 0x5a;
+            assert_eq!(decode(&b, "key A"), None, "byte {i} flipped");
+        }
+    }
+
+    #[test]
+    fn store_and_load_go_through_a_directory_and_a_corrupt_file_is_replaced() {
+        let dir = std::env::temp_dir().join(format!("gc-cache-test-{}", std::process::id()));
+        let p = sample();
+        assert_eq!(load(&dir, "k"), None);
+        store(&dir, "k", &p).unwrap();
+        assert_eq!(load(&dir, "k"), Some(p.clone()));
+        std::fs::write(entry_path(&dir, "k"), b"garbage").unwrap();
+        assert_eq!(load(&dir, "k"), None);
+        store(&dir, "k", &p).unwrap();
+        assert_eq!(load(&dir, "k"), Some(p));
+        // No temporary file is left behind.
+        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names.len(), 1, "{names:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_location_follows_the_setting_then_the_environment() {
+        assert_eq!(CacheLocation::resolve("off"), CacheLocation::Off);
+        assert_eq!(CacheLocation::resolve("/tmp/x"), CacheLocation::Directory(PathBuf::from("/tmp/x")));
+    }
+}
