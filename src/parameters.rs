@@ -67,20 +67,22 @@ pub struct GeometryParameters {
     /// Wheel diameter d_s after dressing [m]. Default 0.300 (paper Table 1).
     pub wheel_diameter: f64,
     /// Axial width b_s of the slice [m]; `None` takes `SLICE_WIDTH_IN_GRAINS * d_g`.
-    /// Default 2.24e-3 (A46I8V, paper Table 1).
+    /// Default `None` (2.64e-3 for A46I8V).
     pub slice_width: Option<f64>,
     /// Height h_s of the cutting plane above the bottom point A [m]. Default 5.1e-3
     /// (paper Table 1, from the FEM stress analysis of paper Fig. 3).
     pub slice_height: f64,
 }
 
-/// Both slices of paper Table 1 are 6.8 grain diameters wide (2.24/0.330, 1.7/0.253):
-/// the width used when the user gives none.
-pub const SLICE_WIDTH_IN_GRAINS: f64 = 6.8;
+/// The slice width in mean grain diameters when the user gives none: 8.0 d_g, the width
+/// with which the paper's own DEM rows satisfy G_dyn = N_c / (l_c b_s) in all six A46I8V
+/// cases (2.64 mm; paper Table 1 states 2.24 mm = 6.8 d_g). Chosen by the criterion of
+/// docs/VALIDATION.md; docs/MODEL.md section 2.
+pub const SLICE_WIDTH_IN_GRAINS: f64 = 8.0;
 
 impl Default for GeometryParameters {
     fn default() -> Self {
-        Self { wheel_diameter: 0.300, slice_width: Some(2.24e-3), slice_height: 5.1e-3 }
+        Self { wheel_diameter: 0.300, slice_width: None, slice_height: 5.1e-3 }
     }
 }
 
@@ -247,7 +249,7 @@ pub struct ContactParameters {
     pub cutting_arc: CuttingArcReading,
     /// How mu enters Eq. 21. Default [`ShawFactorReading::SineAsPrinted`].
     pub shaw_factor: ShawFactorReading,
-    /// Which y_p,MAX enters Eq. 16. Default [`PeakDepthReading::DeepestGrit`].
+    /// Which y_p,MAX enters Eq. 16. Default [`PeakDepthReading::LargestInContact`].
     pub peak_depth: PeakDepthReading,
     /// Damping coefficient c of the contact (Eq. 22, made dimensionally sound as
     /// 2 c sqrt(k_c M_iw)); explicit solver only, it does not change the equilibrium [-].
@@ -264,7 +266,7 @@ impl Default for ContactParameters {
             johnson_cook: JohnsonCookState::default(),
             cutting_arc: CuttingArcReading::WorkpieceFace,
             shaw_factor: ShawFactorReading::SineAsPrinted,
-            peak_depth: PeakDepthReading::DeepestGrit,
+            peak_depth: PeakDepthReading::LargestInContact,
             damping: 0.5,
         }
     }

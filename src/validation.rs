@@ -94,7 +94,8 @@ pub struct WheelRecord {
     pub density: f64,
     /// Diameter d_s of the paper's DEM model [m].
     pub model_diameter: f64,
-    /// Width b_s of the paper's DEM slice [m].
+    /// Width b_s of the paper's DEM slice as Table 1 states it [m] (not used by the model:
+    /// [`parameters_for_case`]).
     pub model_width: f64,
     /// Height h_s of the paper's DEM slice [m].
     pub model_height: f64,
@@ -273,7 +274,7 @@ pub fn grit_spacing_for_case(case: &ValidationCase) -> Result<f64> {
 }
 
 /// The model parameters and loads of a validation case: [`ModelParameters::default`] with the
-/// case's wheel (designation, density, nu_s, slice d_s x b_s x h_s, sharpness radius rho_s),
+/// case's wheel (designation, density, nu_s, slice d_s x h_s, sharpness radius rho_s),
 /// dressing (a_d, f_d, u_d, d_b from [`bond_fracture_depth_for_case`]) and h_cu,MAX (`None`
 /// where the table gives none, so that the model computes Eq. 18 from the grit spacing L);
 /// loads F_n', F_t' = mu F_n' and a.
@@ -284,7 +285,9 @@ pub fn parameters_for_case(case: &ValidationCase) -> Result<(ModelParameters, Lo
     p.wheel.density = Some(wheel.density);
     p.wheel.poisson_ratio = wheel.poisson_ratio;
     p.geometry.wheel_diameter = wheel.model_diameter;
-    p.geometry.slice_width = Some(wheel.model_width);
+    // The slice width is the model's 8.0 d_g, not Table 1's b_s (`model_width`, kept in
+    // data/wheels.csv for reference): docs/MODEL.md section 2.
+    p.geometry.slice_width = None;
     p.geometry.slice_height = wheel.model_height;
     p.contact.sharpness_radius = wheel.sharpness_radius_mean;
     p.dressing.depth = case.dressing_depth;
@@ -597,7 +600,7 @@ mod tests {
         let (p, loads) = parameters_for_case(&c).unwrap();
         assert_eq!(p.wheel.designation, "A60K7V");
         assert_eq!(p.wheel.density, Some(2096.0));
-        assert_eq!(p.geometry.slice_width, Some(1.7e-3));
+        assert_eq!(p.geometry.slice_width, None);
         assert_eq!(p.contact.sharpness_radius, 27e-6);
         assert_eq!((p.dressing.feed, p.dressing.overlap), (0.2e-3, Some(4.0)));
         assert_eq!(p.dressing.bond_fracture_depth, Some(178e-6));

@@ -1,26 +1,44 @@
-//! The model against the experiments of the visible wheel (A46I8V): the accuracy reached is
-//! pinned, so that a change that makes it worse by more than one point fails. The numbers
-//! are those of docs/VALIDATION.md.
+//! The model against the experiments of the visible wheel (A46I8V), at convergence: 32 random
+//! wheels per case (seeds 1-32), every one of which must converge. The accuracy reached is
+//! pinned, so that a change that makes it worse by more than one point fails. The numbers are
+//! those of docs/VALIDATION.md (where the 64-wheel table is).
+//!
+//! Seeds 8, 16, 19 (and 23 with the readings now taken) once ended unconverged: a loosely
+//! held or band-edge cutting-arc grit made the contact iteration cycle (docs/MODEL.md
+//! section 7).
 
-use grinding_contact::report::{self, wheel_errors};
+use grinding_contact::report::{self, mean_error_uncertainty, wheel_errors};
 use grinding_contact::validation;
 
+/// Wheels per case of this test.
+const WHEELS: u32 = 32;
+
 /// Mean |error| of l_c against the A46I8V experiments reached by the model with its
-/// defaults (4 wheels) [%]. docs/VALIDATION.md.
-const REACHED_MEAN_ERROR_PERCENT: f64 = 3.6;
+/// defaults, 32 wheels (seeds 1-32) [%]. docs/VALIDATION.md.
+const REACHED_MEAN_ERROR_PERCENT: f64 = 4.8;
 
 #[test]
-fn a46i8v_contact_lengths_stay_as_close_to_the_experiments_as_reached() {
+fn a46i8v_contact_lengths_at_convergence_stay_as_close_to_the_experiments_as_reached() {
     let cases: Vec<_> = validation::validation_cases()
         .unwrap()
         .into_iter()
         .filter(|c| c.wheel == "A46I8V")
         .collect();
-    let rows = report::run_cases(&cases, 0, &|name| eprintln!("{name} done")).unwrap();
+    let rows = report::run_cases(&cases, WHEELS, &|name| eprintln!("{name} done")).unwrap();
     eprint!("{}", report::format_table(&rows));
     let (mean, worst) = wheel_errors(&rows, "A46I8V", |r| Some(r.l_c_mm)).unwrap();
-    eprintln!("A46I8V: mean |error| {mean:.2}%, worst {worst:.2}%");
-    assert!(rows.iter().all(|r| r.converged && r.residual < 1e-5));
+    let (_, se) = mean_error_uncertainty(&rows, "A46I8V").unwrap();
+    eprintln!("A46I8V, {WHEELS} wheels: mean |error| {mean:.2}% ± {se:.2}%, worst {worst:.2}%");
+    for r in &rows {
+        assert_eq!(r.wheels, WHEELS);
+        assert!(
+            r.converged && r.unconverged_wheels == 0 && r.residual < 1e-5,
+            "{}: {} of {WHEELS} wheels unconverged, worst residual {:e}",
+            r.case,
+            r.unconverged_wheels,
+            r.residual
+        );
+    }
     assert!(
         mean <= REACHED_MEAN_ERROR_PERCENT + 1.0,
         "mean |error| {mean:.2}% is more than one point worse than the {REACHED_MEAN_ERROR_PERCENT}% reached"
