@@ -173,11 +173,18 @@ fn documentation(root: &Path, generation_date: &str) -> String {
          <p>Loads: give each load change its own time point. The loads of a step are those set \
          before it; a host that reads an input table with a repeated time point as a step change \
          (fmpy, fmusim) and one that takes the first row at that time (PyFMI, the FMU Compliance \
-         Checker) both apply a change that sits at its own time point.</p>\n\
-         <p>The Enumeration parameters (<code>solver</code>, <code>fractureRule</code>, \
-         <code>cuttingArc</code>) have defaults that need no setting. Hosts that do not support FMI 2.0 \
-         Enumerations (libcosim / OSP) leave them at those defaults.</p>\n",
+         Checker) both apply a change that sits at its own time point.</p>\n",
     );
+    let enumerations: Vec<String> = variables()
+        .iter()
+        .filter(|v| matches!(v.var_type(), VarType::Enumeration(_)))
+        .map(|v| format!("<code>{}</code>", escape(&v.name)))
+        .collect();
+    html.push_str(&format!(
+        "<p>The Enumeration parameters ({}) have defaults that need no setting. Hosts that do not support \
+         FMI 2.0 Enumerations (libcosim / OSP) leave them at those defaults.</p>\n",
+        enumerations.join(", ")
+    ));
     for (title, causality) in [
         ("Inputs", Causality::Input),
         ("Outputs", Causality::Output),
