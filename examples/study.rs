@@ -24,7 +24,18 @@ fn main() {
     let wheel = args.get(3).cloned().unwrap_or_else(|| "A46I8V".into());
     let cases: Vec<_> = validation::validation_cases().unwrap().into_iter().filter(|c| c.wheel == wheel).collect();
     // Slice widths: the model's default (None), Table 1's b_s (0.0 here), or k d_g.
-    let widths: &[Option<f64>] = if adopted { &[None] } else { &[Some(0.0), Some(8.0)] };
+    // STUDY_WIDTHS_GRAINS="6.8,8.0,10" runs the adopted readings at those widths instead.
+    let swept: Vec<Option<f64>> = std::env::var("STUDY_WIDTHS_GRAINS")
+        .map(|v| v.split(',').map(|w| Some(w.trim().parse::<f64>().unwrap())).collect())
+        .unwrap_or_default();
+    let probes = adopted && swept.is_empty();
+    let widths: &[Option<f64>] = if !swept.is_empty() {
+        &swept
+    } else if adopted {
+        &[None]
+    } else {
+        &[Some(0.0), Some(8.0)]
+    };
     let rules = if adopted { vec![None] } else { vec![Some(FractureAmplitudeRule::OverlapDivides), Some(FractureAmplitudeRule::AsPrinted)] };
     let factors = if adopted { vec![None] } else { vec![Some(ShawFactorReading::SineAsPrinted), Some(ShawFactorReading::CosineResultant)] };
     let depths = if adopted { vec![None] } else { vec![Some(PeakDepthReading::DeepestGrit), Some(PeakDepthReading::LargestInContact)] };
@@ -65,7 +76,7 @@ fn main() {
                         p.dressing.fracture_rule = *r;
                     }
                     let mut w = WheelModel::from_packing(&p, &packed).unwrap();
-                    let mut soft = adopted.then(|| {
+                    let mut soft = probes.then(|| {
                         let mut p = p.clone();
                         let e_s = WheelProperties::from_parameters(&p.wheel).unwrap().young_modulus;
                         p.wheel.young_modulus = Some(e_s / 4.0);
@@ -100,7 +111,7 @@ fn main() {
                                         q.dressing.fracture_rule, q.contact.shaw_factor, q.contact.peak_depth, q.contact.cutting_arc
                                     );
                                     out.push(line(&case.name, seed, &format!("{reading},\"wheel\":\"dem\""), w.solve(&q, &loads)));
-                                    if adopted {
+                                    if probes {
                                         // The same wheel rigid: Eq. 15-17 on the unloaded peaks.
                                         let rigid = w.contact_settings(&q, &loads).and_then(|s| {
                                             let state = equilibrium::solve(&w.candidates, &mut RigidWheel, &s)?;
