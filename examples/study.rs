@@ -80,7 +80,8 @@ fn main() {
                         let mut p = p.clone();
                         let e_s = WheelProperties::from_parameters(&p.wheel).unwrap().young_modulus;
                         p.wheel.young_modulus = Some(e_s / 4.0);
-                        (WheelModel::from_packing(&p, &packed).unwrap(), p)
+                        // E_s does not enter the packing: the same packing, from the cache.
+                        (WheelModel::from_packing(&p, &PackedWheel::pack(&p, seed).unwrap()).unwrap(), p)
                     });
                     for case in &group {
                         if let Some((ws, ps)) = soft.as_mut() {
