@@ -10,7 +10,9 @@
 //! two probes of the wheel's compliance beside them: the same wheels rigid (`wheel: "rigid"`)
 //! and built with E_s / 4 (`wheel: "soft4"`).
 use grinding_contact::contact::equilibrium::{self, RigidWheel};
-use grinding_contact::parameters::{CuttingArcReading, FractureAmplitudeRule, PeakDepthReading, ShawFactorReading};
+use grinding_contact::parameters::{
+    CuttingArcReading, FractureAmplitudeRule, PeakDepthReading, ShawFactorReading,
+};
 use grinding_contact::validation;
 use grinding_contact::wheel::properties::WheelProperties;
 use grinding_contact::wheel_model::{PackedWheel, WheelModel};
@@ -22,15 +24,38 @@ fn main() {
     let first: u64 = args.get(1).map(|s| s.parse().unwrap()).unwrap_or(1);
     let last: u64 = args.get(2).map(|s| s.parse().unwrap()).unwrap_or(4);
     let wheel = args.get(3).cloned().unwrap_or_else(|| "A46I8V".into());
-    let cases: Vec<_> = validation::validation_cases().unwrap().into_iter().filter(|c| c.wheel == wheel).collect();
+    let cases: Vec<_> =
+        validation::validation_cases().unwrap().into_iter().filter(|c| c.wheel == wheel).collect();
     // Slice widths: the model's default (None), Table 1's b_s (0.0 here), or k d_g.
     let widths: &[Option<f64>] = if adopted { &[None] } else { &[Some(0.0), Some(8.0)] };
-    let rules = if adopted { vec![None] } else { vec![Some(FractureAmplitudeRule::OverlapDivides), Some(FractureAmplitudeRule::AsPrinted)] };
-    let factors = if adopted { vec![None] } else { vec![Some(ShawFactorReading::SineAsPrinted), Some(ShawFactorReading::CosineResultant)] };
-    let depths = if adopted { vec![None] } else { vec![Some(PeakDepthReading::DeepestGrit), Some(PeakDepthReading::LargestInContact)] };
-    let bands = if adopted { vec![None] } else { vec![Some(CuttingArcReading::WorkpieceFace), Some(CuttingArcReading::DeepestTip)] };
-    let tasks: Vec<(u64, Option<f64>)> = (first..=last).flat_map(|s| widths.iter().map(move |w| (s, *w))).collect();
-    let line = |case: &str, seed: u64, reading: &str, r: Result<grinding_contact::wheel_model::WheelResult, grinding_contact::Error>| match r {
+    let rules = if adopted {
+        vec![None]
+    } else {
+        vec![Some(FractureAmplitudeRule::OverlapDivides), Some(FractureAmplitudeRule::AsPrinted)]
+    };
+    let factors = if adopted {
+        vec![None]
+    } else {
+        vec![Some(ShawFactorReading::SineAsPrinted), Some(ShawFactorReading::CosineResultant)]
+    };
+    let depths = if adopted {
+        vec![None]
+    } else {
+        vec![Some(PeakDepthReading::DeepestGrit), Some(PeakDepthReading::LargestInContact)]
+    };
+    let bands = if adopted {
+        vec![None]
+    } else {
+        vec![Some(CuttingArcReading::WorkpieceFace), Some(CuttingArcReading::DeepestTip)]
+    };
+    let tasks: Vec<(u64, Option<f64>)> =
+        (first..=last).flat_map(|s| widths.iter().map(move |w| (s, *w))).collect();
+    let line =
+        |case: &str,
+         seed: u64,
+         reading: &str,
+         r: Result<grinding_contact::wheel_model::WheelResult, grinding_contact::Error>| {
+            match r {
         Ok(r) => format!(
             "{{\"case\":\"{}\",\"seed\":{},{reading},\"lc\":{:e},\"dmax\":{:e},\"nc\":{},\"gdyn\":{:e},\"fmean\":{:e},\"fmax\":{:e},\"defl\":{:e},\"deflmean\":{:e},\"stiff\":{:e},\"converged\":{},\"residual\":{:e},\"iterations\":{}}}",
             case, seed, r.equilibrium.contact_length, r.equilibrium.peak_penetration,
@@ -39,7 +64,8 @@ fn main() {
             r.equilibrium.iterations
         ),
         Err(e) => format!("{{\"case\":\"{}\",\"seed\":{},{reading},\"error\":{:?}}}", case, seed, e.to_string()),
-    };
+    }
+        };
     let lines: Vec<String> = tasks
         .into_par_iter()
         .flat_map(|(seed, width)| {

@@ -136,7 +136,11 @@ pub fn ensemble_seeds(parameters: &ModelParameters) -> Result<Vec<u64>> {
 
 /// The ensemble outputs for `loads` from the results of its wheels, in wheel order (what
 /// [`ContactModel::solve`] returns, for wheels solved elsewhere).
-pub fn ensemble_outputs(parameters: &ModelParameters, loads: &Loads, results: &[WheelResult]) -> Result<ContactOutputs> {
+pub fn ensemble_outputs(
+    parameters: &ModelParameters,
+    loads: &Loads,
+    results: &[WheelResult],
+) -> Result<ContactOutputs> {
     if results.is_empty() {
         return Err(Error::Solver("no wheel results to summarise".into()));
     }

@@ -9,10 +9,10 @@ use crate::error::Result;
 use rayon::prelude::*;
 
 use crate::model::{ensemble_outputs, ensemble_seeds, ContactOutputs};
-use crate::wheel_model::{PackedWheel, WheelModel, WheelResult};
 use crate::parameters::{Loads, ModelParameters};
 use crate::validation::{self, ValidationCase};
 use crate::wheel::properties::WheelProperties;
+use crate::wheel_model::{PackedWheel, WheelModel, WheelResult};
 
 /// One row of the validation table, in the paper's units (the JSON of `grindcontact validate`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -72,7 +72,11 @@ pub struct CaseRow {
 }
 
 /// The row of `case` for the model outputs `outputs`.
-pub fn case_row(case: &ValidationCase, parameters: &ModelParameters, outputs: &ContactOutputs) -> Result<CaseRow> {
+pub fn case_row(
+    case: &ValidationCase,
+    parameters: &ModelParameters,
+    outputs: &ContactOutputs,
+) -> Result<CaseRow> {
     let properties = WheelProperties::from_parameters(&parameters.wheel)?;
     let e_star = contact_modulus(properties.young_modulus, properties.poisson_ratio, &parameters.baseline);
     let rowe_qi = rowe_qi_contact_length(
@@ -202,17 +206,26 @@ pub fn mean_error_uncertainty(rows: &[CaseRow], wheel: &str) -> Option<(f64, f64
     let terms: Vec<(f64, f64)> = rows
         .iter()
         .filter(|r| r.case.starts_with(wheel))
-        .filter_map(|r| Some((100.0 * (r.l_c_mm / r.exp_l_c_mm? - 1.0).abs(), 100.0 * r.l_c_sem_mm / r.exp_l_c_mm?)))
+        .filter_map(|r| {
+            Some((100.0 * (r.l_c_mm / r.exp_l_c_mm? - 1.0).abs(), 100.0 * r.l_c_sem_mm / r.exp_l_c_mm?))
+        })
         .collect();
     if terms.is_empty() {
         return None;
     }
     let n = terms.len() as f64;
-    Some((terms.iter().map(|t| t.0).sum::<f64>() / n, terms.iter().map(|t| t.1 * t.1).sum::<f64>().sqrt() / n))
+    Some((
+        terms.iter().map(|t| t.0).sum::<f64>() / n,
+        terms.iter().map(|t| t.1 * t.1).sum::<f64>().sqrt() / n,
+    ))
 }
 
 /// Mean and worst |error| [%] of the rows of one wheel that have an experiment.
-pub fn wheel_errors(rows: &[CaseRow], wheel: &str, pick: impl Fn(&CaseRow) -> Option<f64>) -> Option<(f64, f64)> {
+pub fn wheel_errors(
+    rows: &[CaseRow],
+    wheel: &str,
+    pick: impl Fn(&CaseRow) -> Option<f64>,
+) -> Option<(f64, f64)> {
     let errors: Vec<f64> = rows
         .iter()
         .filter(|r| r.case.starts_with(wheel))
@@ -284,7 +297,10 @@ pub fn format_table(rows: &[CaseRow]) -> String {
         out.push_str(&format!("{w}:\n"));
         out.push_str(&line("DEM model", &|r| Some(r.l_c_mm)));
         if let Some((mean, se)) = mean_error_uncertainty(rows, &w) {
-            out.push_str(&format!("  {:<10} mean |error| {mean:5.1}% ± {se:.1}% (standard error from the wheels)\n", ""));
+            out.push_str(&format!(
+                "  {:<10} mean |error| {mean:5.1}% ± {se:.1}% (standard error from the wheels)\n",
+                ""
+            ));
         }
         if rows.iter().any(|r| r.case.starts_with(&w) && r.exp_l_c_mm.is_some()) {
             out.push_str(&line("paper DEM", &|r| r.paper_dem_l_c_mm));

@@ -203,9 +203,7 @@ pub fn process_values(symbol: &str) -> Result<Vec<f64>> {
         "um" => Unit::Micrometre,
         "MPa" => Unit::Megapascal,
         "N/(mm*um)" => Unit::NewtonPerMillimetreMicrometre,
-        other => {
-            return Err(Error::Data { name, message: format!("{symbol}: unknown unit {other:?}") })
-        }
+        other => return Err(Error::Data { name, message: format!("{symbol}: unknown unit {other:?}") }),
     };
     q.value
         .split('/')
@@ -239,10 +237,7 @@ pub fn bond_fracture_depth_for_case(case: &ValidationCase) -> Result<f64> {
         });
     }
     let g_dyn = measured.iter().sum::<f64>() / measured.len() as f64;
-    let wheel = crate::parameters::WheelParameters {
-        designation: case.wheel.clone(),
-        ..Default::default()
-    };
+    let wheel = crate::parameters::WheelParameters { designation: case.wheel.clone(), ..Default::default() };
     WheelProperties::from_parameters(&wheel)?.bond_fracture_depth(g_dyn)
 }
 
@@ -256,7 +251,8 @@ pub fn grit_spacing_for_case(case: &ValidationCase) -> Result<f64> {
     let wheel = wheel_record(&case.wheel)?;
     let spacing = |c: &ValidationCase| {
         c.max_uncut_chip_thickness.map(|h| {
-            let a_e = crate::contact::law::effective_depth(c.set_depth, c.normal_force, process.machine_stiffness);
+            let a_e =
+                crate::contact::law::effective_depth(c.set_depth, c.normal_force, process.machine_stiffness);
             h / (2.0 * process.work_speed / process.cutting_speed * (a_e / wheel.model_diameter).sqrt())
         })
     };
@@ -319,9 +315,7 @@ fn read_case(row: &Row<'_>) -> Result<ValidationCase> {
         row.optional("exp_G_dyn_per_mm2", Unit::PerSquareMillimetre)?,
     ) {
         (None, None) => None,
-        (Some(contact_length), Some(grain_density)) => {
-            Some(Experiment { contact_length, grain_density })
-        }
+        (Some(contact_length), Some(grain_density)) => Some(Experiment { contact_length, grain_density }),
         _ => return Err(row.error("experiment: give both l_c and G_dyn or neither".into())),
     };
     let dem = [
@@ -414,11 +408,7 @@ impl<'a> Table<'a> {
             if cells.len() != header.len() {
                 return Err(Error::Data {
                     name,
-                    message: format!(
-                        "line {number}: {} cells, the header has {}",
-                        cells.len(),
-                        header.len()
-                    ),
+                    message: format!("line {number}: {} cells, the header has {}", cells.len(), header.len()),
                 });
             }
             rows.push((number, cells));
@@ -446,9 +436,7 @@ impl<'t> Row<'t> {
         match self.table.header.iter().position(|h| *h == column) {
             // Every row has as many cells as the header (checked in `Table::parse`).
             Some(i) => Ok(self.cells[i]),
-            None => {
-                Err(Error::Data { name: self.table.name, message: format!("no column {column:?}") })
-            }
+            None => Err(Error::Data { name: self.table.name, message: format!("no column {column:?}") }),
         }
     }
 
@@ -491,12 +479,7 @@ mod tests {
         for c in &cases {
             assert_eq!(
                 c.name,
-                format!(
-                    "{}-{}-{}",
-                    c.wheel,
-                    c.dressing,
-                    crate::units::m_to_um(c.set_depth).round()
-                )
+                format!("{}-{}-{}", c.wheel, c.dressing, crate::units::m_to_um(c.set_depth).round())
             );
         }
     }
@@ -542,12 +525,7 @@ mod tests {
             let a_e = c.set_depth - c.normal_force / k_m; // Eq. 24
             let l_g = (d_s * a_e).sqrt(); // Eq. 5
             let error = rel(l_g, c.geometric_contact_length);
-            assert!(
-                error < 0.01,
-                "{}: l_g {l_g} vs {} ({error})",
-                c.name,
-                c.geometric_contact_length
-            );
+            assert!(error < 0.01, "{}: l_g {l_g} vs {} ({error})", c.name, c.geometric_contact_length);
         }
     }
 
@@ -580,8 +558,7 @@ mod tests {
         let c = case("A46I8V-M-10").unwrap();
         let tabulated = c.bond_fracture_depth.unwrap();
         let derived =
-            bond_fracture_depth_for_case(&ValidationCase { bond_fracture_depth: None, ..c })
-                .unwrap();
+            bond_fracture_depth_for_case(&ValidationCase { bond_fracture_depth: None, ..c }).unwrap();
         assert!((derived - tabulated).abs() < 1e-6, "{derived} vs {tabulated}");
     }
 
@@ -625,11 +602,7 @@ mod tests {
             };
             let p = WheelProperties::from_parameters(&params).unwrap();
             // d_g is printed to 0.001 mm.
-            assert!(
-                (p.mean_grain_diameter - r.mean_grain_diameter).abs() <= 0.5e-6,
-                "{}",
-                r.designation
-            );
+            assert!((p.mean_grain_diameter - r.mean_grain_diameter).abs() <= 0.5e-6, "{}", r.designation);
             assert!((p.volume_fraction - r.volume_fraction).abs() < 1e-15, "{}", r.designation);
             assert_eq!(p.young_modulus, r.young_modulus, "{}", r.designation);
             assert_eq!(p.poisson_ratio, r.poisson_ratio);
@@ -662,12 +635,7 @@ mod tests {
         let overlaps = process_values("u_d").unwrap();
         for c in validation_cases().unwrap() {
             let i = "CMF".find(c.dressing).unwrap();
-            assert_eq!(
-                (c.dressing_feed, c.dressing_overlap),
-                (feeds[i], overlaps[i]),
-                "{}",
-                c.name
-            );
+            assert_eq!((c.dressing_feed, c.dressing_overlap), (feeds[i], overlaps[i]), "{}", c.name);
         }
     }
 

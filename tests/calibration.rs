@@ -50,10 +50,7 @@ fn calibrated_tensile_test(
         ..SpecimenSettings::default()
     })
     .expect("specimen sinters");
-    let material = BeamMaterial {
-        young_modulus: calibration.modulus_ratio * young_modulus,
-        poisson_ratio,
-    };
+    let material = BeamMaterial { young_modulus: calibration.modulus_ratio * young_modulus, poisson_ratio };
     let result = tensile_test(&specimen, calibration.radius_ratio, material).expect("tensile test solves");
     eprintln!(
         "V_g {volume_fraction}: r_mu {:.4}, E_mu/E_s {:.4}, {} elements: E {:.3} GPa (target {:.1}), nu {:.4}",
@@ -96,7 +93,9 @@ fn shipped_table_covers_the_grid_and_lookup_is_exact_at_grid_points() {
 
 #[test]
 fn lookup_outside_the_table_is_an_out_of_range_error_naming_the_field() {
-    for (vg, nu, field) in [(0.30, 0.2, "volume_fraction"), (0.60, 0.2, "volume_fraction"), (0.48, 0.4, "poisson_ratio")] {
+    for (vg, nu, field) in
+        [(0.30, 0.2, "volume_fraction"), (0.60, 0.2, "volume_fraction"), (0.48, 0.4, "poisson_ratio")]
+    {
         match lookup(vg, nu) {
             Err(Error::OutOfRange { field: f, allowed, .. }) => {
                 assert_eq!(f, field);

@@ -17,8 +17,7 @@ fn shipped_data_files_equal_the_shared_reference_copies() {
         return;
     }
     for name in SHIPPED {
-        let ours = std::fs::read(root.join("data").join(name))
-            .unwrap_or_else(|e| panic!("data/{name}: {e}"));
+        let ours = std::fs::read(root.join("data").join(name)).unwrap_or_else(|e| panic!("data/{name}: {e}"));
         let reference = std::fs::read(shared.join(name))
             .unwrap_or_else(|e| panic!("{}: {e}", shared.join(name).display()));
         assert!(ours == reference, "data/{name} differs from {}", shared.join(name).display());

@@ -63,7 +63,8 @@ fn explicit_steps_are_identical_with_one_and_two_threads() {
 #[test]
 fn the_validation_run_with_shared_packings_equals_separate_builds_on_any_thread_count() {
     use grinding_contact::report::{case_inputs, case_row, run_cases};
-    let cases: Vec<_> = ["A46I8V-C-10", "A46I8V-F-20"].iter().map(|name| validation::case(name).unwrap()).collect();
+    let cases: Vec<_> =
+        ["A46I8V-C-10", "A46I8V-F-20"].iter().map(|name| validation::case(name).unwrap()).collect();
     let wheels = 2;
     let with_threads = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();

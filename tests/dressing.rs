@@ -35,7 +35,12 @@ fn static_surface_density_matches_malkins_law_for_every_given_bond_fracture_dept
             .sum::<f64>()
             / WHEELS as f64;
         let error = density / expected - 1.0;
-        eprintln!("{name}: {:.3} /mm2 against G_o (d_g - d_b)/d_g = {:.3} /mm2 ({:+.1}%)", density * 1e-6, expected * 1e-6, 100.0 * error);
+        eprintln!(
+            "{name}: {:.3} /mm2 against G_o (d_g - d_b)/d_g = {:.3} /mm2 ({:+.1}%)",
+            density * 1e-6,
+            expected * 1e-6,
+            100.0 * error
+        );
         errors.push((name, error));
     }
     for (name, error) in errors {

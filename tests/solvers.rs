@@ -19,12 +19,7 @@ const RADIUS_RATIO: f64 = 0.538;
 /// radii randomly by up to that fraction. Bottom plane (y = 0) clamped.
 fn fcc_block(cells: [usize; 3], jitter: f64, seed: u64) -> Body {
     let a = SPACING * 2f64.sqrt();
-    let basis = [
-        [0.0, 0.0, 0.0],
-        [0.5, 0.5, 0.0],
-        [0.5, 0.0, 0.5],
-        [0.0, 0.5, 0.5],
-    ];
+    let basis = [[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]];
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut positions = Vec::new();
     let mut clamped = Vec::new();
@@ -33,11 +28,8 @@ fn fcc_block(cells: [usize; 3], jitter: f64, seed: u64) -> Body {
         for j in 0..cells[1] {
             for k in 0..cells[2] {
                 for b in &basis {
-                    let mut p = Vector3::new(
-                        (i as f64 + b[0]) * a,
-                        (j as f64 + b[1]) * a,
-                        (k as f64 + b[2]) * a,
-                    );
+                    let mut p =
+                        Vector3::new((i as f64 + b[0]) * a, (j as f64 + b[1]) * a, (k as f64 + b[2]) * a);
                     clamped.push(j == 0 && b[1] == 0.0);
                     if jitter > 0.0 {
                         for c in 0..3 {
@@ -45,11 +37,7 @@ fn fcc_block(cells: [usize; 3], jitter: f64, seed: u64) -> Body {
                         }
                     }
                     positions.push(p);
-                    let shrink = if jitter > 0.0 {
-                        rng.random_range(0.0..jitter)
-                    } else {
-                        0.0
-                    };
+                    let shrink = if jitter > 0.0 { rng.random_range(0.0..jitter) } else { 0.0 };
                     radii.push(0.5 * SPACING * (1.0 - shrink));
                 }
             }
@@ -72,15 +60,8 @@ fn fcc_block(cells: [usize; 3], jitter: f64, seed: u64) -> Body {
     }
     let volume = cells.iter().map(|&c| c as f64 * a).product::<f64>();
     let cubes: f64 = radii.iter().map(|r| r * r * r).sum();
-    let masses: Vec<f64> = radii
-        .iter()
-        .map(|r| DENSITY * volume * r * r * r / cubes)
-        .collect();
-    let inertias = masses
-        .iter()
-        .zip(&radii)
-        .map(|(m, r)| 0.4 * m * r * r)
-        .collect();
+    let masses: Vec<f64> = radii.iter().map(|r| DENSITY * volume * r * r * r / cubes).collect();
+    let inertias = masses.iter().zip(&radii).map(|(m, r)| 0.4 * m * r * r).collect();
     Body {
         positions,
         radii,
@@ -88,10 +69,7 @@ fn fcc_block(cells: [usize; 3], jitter: f64, seed: u64) -> Body {
         inertias,
         beams,
         clamped,
-        material: BeamMaterial {
-            young_modulus: YOUNG,
-            poisson_ratio: 0.2,
-        },
+        material: BeamMaterial { young_modulus: YOUNG, poisson_ratio: 0.2 },
     }
 }
 
@@ -102,9 +80,7 @@ fn top_point_load(body: &Body, count: usize, force: f64) -> Vec<f64> {
         let xs = body.positions.iter().map(|p| p.x);
         let zs = body.positions.iter().map(|p| p.z);
         let mid = |v: Vec<f64>| {
-            (v.iter().copied().fold(f64::MAX, f64::min)
-                + v.iter().copied().fold(f64::MIN, f64::max))
-                / 2.0
+            (v.iter().copied().fold(f64::MAX, f64::min) + v.iter().copied().fold(f64::MIN, f64::max)) / 2.0
         };
         (mid(xs.collect()), mid(zs.collect()))
     };
@@ -150,21 +126,11 @@ fn explicit_and_static_solvers_find_the_same_equilibrium() {
     let forces = top_point_load(&body, 4, 1.0);
     let static_solver = StaticSolver::new(&body).unwrap();
     let u_static = static_solver.solve(&forces).unwrap();
-    let settings = ExplicitSettings {
-        tolerance: 1e-5,
-        ..ExplicitSettings::default()
-    };
+    let settings = ExplicitSettings { tolerance: 1e-5, ..ExplicitSettings::default() };
     let mut explicit = ExplicitSolver::new(&body, settings).unwrap();
-    let outcome = explicit
-        .run(&mut ConstantLoad(forces.clone()), None)
-        .unwrap();
+    let outcome = explicit.run(&mut ConstantLoad(forces.clone()), None).unwrap();
     let scale = max_abs(&u_static);
-    let difference: Vec<f64> = outcome
-        .displacement
-        .iter()
-        .zip(&u_static)
-        .map(|(a, b)| a - b)
-        .collect();
+    let difference: Vec<f64> = outcome.displacement.iter().zip(&u_static).map(|(a, b)| a - b).collect();
     let error = max_abs(&difference) / scale;
     eprintln!(
         "elements {} beams {} steps {} residual {:.2e} dt {:.3e} s, max |u| {:.3e} m, \
@@ -178,15 +144,8 @@ fn explicit_and_static_solvers_find_the_same_equilibrium() {
         error,
         outcome.bond_updates_per_second
     );
-    assert!(
-        outcome.converged,
-        "explicit run did not converge: residual {}",
-        outcome.residual
-    );
-    assert!(
-        error < 0.01,
-        "explicit vs static differ by {error} of the max displacement"
-    );
+    assert!(outcome.converged, "explicit run did not converge: residual {}", outcome.residual);
+    assert!(error < 0.01, "explicit vs static differ by {error} of the max displacement");
 }
 
 #[test]
@@ -206,14 +165,8 @@ fn static_solution_satisfies_k_u_equals_f_to_1e_9() {
     }
     let single = solver.solve(&forces).unwrap();
     let scale = max_abs(&single);
-    let gap = many[0]
-        .iter()
-        .zip(&single)
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    assert!(
-        gap <= 1e-12 * scale,
-        "blocked and single solves differ by {gap} (scale {scale})"
-    );
+    let gap = many[0].iter().zip(&single).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(gap <= 1e-12 * scale, "blocked and single solves differ by {gap} (scale {scale})");
     print_factor(&solver);
 }
 
@@ -225,7 +178,8 @@ fn window_compliance_of_a_lattice_block_equals_full_solves() {
     use grinding_contact::body::{add_offset_force, offset_displacement};
     let body = fcc_block([8, 6, 8], 0.05, 5);
     let top = body.positions.iter().map(|p| p.y).fold(f64::MIN, f64::max);
-    let window: Vec<usize> = (0..body.len()).filter(|&i| body.positions[i].y > top - 0.3 * SPACING).step_by(3).collect();
+    let window: Vec<usize> =
+        (0..body.len()).filter(|&i| body.positions[i].y > top - 0.3 * SPACING).step_by(3).collect();
     assert!(window.len() >= 20, "{} window elements", window.len());
     let solver = StaticSolver::with_window(&body, &window).unwrap();
     let plain = StaticSolver::new(&body).unwrap();
@@ -276,9 +230,8 @@ fn uniform_tension_of_a_lattice_block_follows_the_lattice_young_modulus() {
     let body = fcc_block(cells, 0.0, 0);
     let a = SPACING * 2f64.sqrt();
     let top = body.positions.iter().map(|p| p.y).fold(f64::MIN, f64::max);
-    let top_elements: Vec<usize> = (0..body.len())
-        .filter(|&i| body.positions[i].y > top - 0.1 * SPACING)
-        .collect();
+    let top_elements: Vec<usize> =
+        (0..body.len()).filter(|&i| body.positions[i].y > top - 0.1 * SPACING).collect();
     let stress = 1e6; // 1 MPa, strain ~ 1e-5
     let area = cells[0] as f64 * a * cells[2] as f64 * a;
     let mut forces = vec![0.0; body.dofs()];
@@ -315,11 +268,7 @@ fn uniform_tension_of_a_lattice_block_follows_the_lattice_young_modulus() {
     let i = top_elements[0];
     assert!((u2[6 * i + 1] / u[6 * i + 1] - 2.0).abs() < 1e-9);
     assert!(strain > 0.0);
-    assert!(
-        (modulus / expected - 1.0).abs() < 0.15,
-        "modulus ratio {}",
-        modulus / expected
-    );
+    assert!((modulus / expected - 1.0).abs() < 0.15, "modulus ratio {}", modulus / expected);
 }
 
 #[test]
@@ -336,38 +285,19 @@ fn a_floating_element_is_a_solver_error_not_a_panic() {
 fn explicit_run_is_bit_reproducible_and_starts_balanced_from_the_static_solution() {
     let body = fcc_block([3, 3, 3], 0.05, 5);
     let forces = top_point_load(&body, 2, 0.5);
-    let settings = ExplicitSettings {
-        max_steps: 300,
-        ..ExplicitSettings::default()
-    };
+    let settings = ExplicitSettings { max_steps: 300, ..ExplicitSettings::default() };
     let mut explicit = ExplicitSolver::new(&body, settings).unwrap();
-    let first = explicit
-        .run(&mut ConstantLoad(forces.clone()), None)
-        .unwrap();
-    let second = explicit
-        .run(&mut ConstantLoad(forces.clone()), None)
-        .unwrap();
+    let first = explicit.run(&mut ConstantLoad(forces.clone()), None).unwrap();
+    let second = explicit.run(&mut ConstantLoad(forces.clone()), None).unwrap();
     assert_eq!(first.displacement, second.displacement);
     assert_eq!(first.steps, second.steps);
     // The static solution is already balanced for the explicit criteria: no step needed.
     let u_static = StaticSolver::new(&body).unwrap().solve(&forces).unwrap();
-    let warm = explicit
-        .run(&mut ConstantLoad(forces.clone()), Some(&u_static))
-        .unwrap();
-    assert!(
-        warm.converged && warm.steps == 0,
-        "{} steps, residual {}",
-        warm.steps,
-        warm.residual
-    );
-    assert!(explicit
-        .run(&mut ConstantLoad(forces), Some(&[0.0; 5]))
-        .is_err());
+    let warm = explicit.run(&mut ConstantLoad(forces.clone()), Some(&u_static)).unwrap();
+    assert!(warm.converged && warm.steps == 0, "{} steps, residual {}", warm.steps, warm.residual);
+    assert!(explicit.run(&mut ConstantLoad(forces), Some(&[0.0; 5])).is_err());
     assert!(explicit.run(&mut ConstantLoad(vec![1.0; 7]), None).is_err());
-    let bad = ExplicitSettings {
-        time_step_fraction: 1.5,
-        ..ExplicitSettings::default()
-    };
+    let bad = ExplicitSettings { time_step_fraction: 1.5, ..ExplicitSettings::default() };
     assert!(ExplicitSolver::new(&body, bad).is_err());
 }
 
@@ -397,16 +327,8 @@ fn explicit_solver_with_a_given_fundamental_frequency_reaches_the_static_equilib
     let mut explicit = ExplicitSolver::new(&body, settings).unwrap();
     let outcome = explicit.run(&mut ConstantLoad(forces), None).unwrap();
     assert!(outcome.converged, "residual {}", outcome.residual);
-    let gap = outcome
-        .displacement
-        .iter()
-        .zip(&u_static)
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    assert!(
-        gap < 0.01 * max_abs(&u_static),
-        "gap {gap} after {} steps",
-        outcome.steps
-    );
+    let gap = outcome.displacement.iter().zip(&u_static).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(gap < 0.01 * max_abs(&u_static), "gap {gap} after {} steps", outcome.steps);
 }
 
 /// Throughput figure in release: `cargo test --release --test solvers -- --ignored --nocapture`.
@@ -420,10 +342,7 @@ fn explicit_solver_throughput_benchmark() {
     let start = std::time::Instant::now();
     let _ = factor.solve(&forces).unwrap();
     eprintln!("static: one solve {:.3} s", start.elapsed().as_secs_f64());
-    let settings = ExplicitSettings {
-        max_steps: 2000,
-        ..ExplicitSettings::default()
-    };
+    let settings = ExplicitSettings { max_steps: 2000, ..ExplicitSettings::default() };
     let mut explicit = ExplicitSolver::new(&body, settings).unwrap();
     let outcome = explicit.run(&mut ConstantLoad(forces), None).unwrap();
     eprintln!(

@@ -63,7 +63,8 @@ pub fn peak_rss_mib() -> f64 {
 fn explicit_throughput(wheel: &WheelModel, threads: usize) -> Result<(f64, f64), String> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
     pool.install(|| {
-        let settings = ExplicitSettings { max_steps: THROUGHPUT_STEPS, tolerance: 1e-300, ..Default::default() };
+        let settings =
+            ExplicitSettings { max_steps: THROUGHPUT_STEPS, tolerance: 1e-300, ..Default::default() };
         let mut explicit = ExplicitSolver::new(&wheel.body, settings).map_err(|e| e.to_string())?;
         let mut load = ConstantLoad(wheel.centrifugal_load().to_vec());
         let outcome = explicit.run(&mut load, None).map_err(|e| e.to_string())?;
@@ -140,7 +141,10 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
 /// Prints the figures of one wheel.
 pub fn print(b: &WheelBench) {
     let t = &b.stages;
-    println!("{} ({}): {} elements, {} beams, {} window grits", b.wheel, b.case, b.n_elements, b.n_beams, b.window_grits);
+    println!(
+        "{} ({}): {} elements, {} beams, {} window grits",
+        b.wheel, b.case, b.n_elements, b.n_beams, b.window_grits
+    );
     println!("  build                    {:8.3} s, of which", b.build_s);
     println!("    pack + bond            {:8.3} s", t.pack_s);
     println!("    calibration lookup     {:8.6} s", t.lookup_s);
@@ -151,7 +155,10 @@ pub fn print(b: &WheelBench) {
     );
     println!("    spun state             {:8.3} s", t.spin_s);
     println!("    window compliance      {:8.3} s", t.window_s);
-    println!("  factor                   {:8.1} MiB ({} entries, ordering {})", b.factor_mib, b.factor_nonzeros, b.factor_ordering);
+    println!(
+        "  factor                   {:8.1} MiB ({} entries, ordering {})",
+        b.factor_mib, b.factor_nonzeros, b.factor_ordering
+    );
     println!("  peak resident memory     {:8.1} MiB (after the build)", b.peak_rss_mib);
     println!(
         "  static solve (3 equil.)  {:8.5} s first, {:.5} s again",
@@ -161,9 +168,12 @@ pub fn print(b: &WheelBench) {
         "  explicit                 {:8.3e} s step, {:.3e} bond updates/s on one thread, {:.3e} on two",
         b.explicit_time_step_s, b.explicit_bond_updates_per_s, b.explicit_bond_updates_per_s_two_threads
     );
-    if let (Some(s), Some(n), Some(r), Some(f)) =
-        (b.explicit_equilibrium_s, b.explicit_equilibrium_steps, b.explicit_over_static, b.explicit_over_static_with_factorisation)
-    {
+    if let (Some(s), Some(n), Some(r), Some(f)) = (
+        b.explicit_equilibrium_s,
+        b.explicit_equilibrium_steps,
+        b.explicit_over_static,
+        b.explicit_over_static_with_factorisation,
+    ) {
         println!("  explicit equilibrium     {s:8.2} s ({n} steps): {r:.0} x the static solve, {f:.1} x it with the factorisation");
     }
     println!("  4-wheel build + solve    {:8.2} s", b.ensemble_build_and_solve_s);

@@ -243,17 +243,39 @@ fn run(command: Command) -> Result<(), String> {
                 None => None,
             };
             vtk::write_body(&path, &wheel.body, displacement.as_deref())?;
-            println!("wrote {} ({} elements, {} beams)", path.display(), wheel.body.len(), wheel.body.beams.len());
+            println!(
+                "wrote {} ({} elements, {} beams)",
+                path.display(),
+                wheel.body.len(),
+                wheel.body.beams.len()
+            );
         }
-        Command::Run { case, wheel, fn_n_per_mm, mu, a_um, feed_mm, d_b_um, wheels, seed, explicit, json } => {
+        Command::Run {
+            case,
+            wheel,
+            fn_n_per_mm,
+            mu,
+            a_um,
+            feed_mm,
+            d_b_um,
+            wheels,
+            seed,
+            explicit,
+            json,
+        } => {
             let (mut parameters, mut loads) = match &case {
                 Some(name) => {
                     let case = validation::case(name).map_err(|e| e.to_string())?;
                     validation::parameters_for_case(&case).map_err(|e| e.to_string())?
                 }
                 None => {
-                    let designation = wheel.clone().unwrap_or_else(|| ModelParameters::default().wheel.designation);
-                    (wheel_parameters(&designation, ModelParameters::default().packing.seed).map_err(|e| e.to_string())?, Loads::default())
+                    let designation =
+                        wheel.clone().unwrap_or_else(|| ModelParameters::default().wheel.designation);
+                    (
+                        wheel_parameters(&designation, ModelParameters::default().packing.seed)
+                            .map_err(|e| e.to_string())?,
+                        Loads::default(),
+                    )
                 }
             };
             let ratio = loads.tangential_force / loads.normal_force.max(f64::MIN_POSITIVE);
@@ -305,7 +327,12 @@ fn run(command: Command) -> Result<(), String> {
             peer::print(&figures);
             if let Some(dir) = &lammps {
                 for files in [peer::PER_BEAM, peer::ONE_TYPE] {
-                    println!("wrote {} (with {} and {})", dir.join(files.input).display(), files.data, files.coefficients);
+                    println!(
+                        "wrote {} (with {} and {})",
+                        dir.join(files.input).display(),
+                        files.data,
+                        files.coefficients
+                    );
                 }
             }
             if let Some(path) = json {
@@ -371,13 +398,26 @@ fn print_calibration(r: &calibration::CalibrationReport) {
     for c in &r.calibrations {
         println!(
             "  nu_s {:.3}: r_mu {:.4}, E_mu/E_s {:.3} (std {:.3}, from {} specimens of {})",
-            c.poisson_ratio, c.row.beam_radius_ratio, c.row.modulus_ratio, c.row.modulus_ratio_std, c.row.specimens, c.row.elements
+            c.poisson_ratio,
+            c.row.beam_radius_ratio,
+            c.row.modulus_ratio,
+            c.row.modulus_ratio_std,
+            c.row.specimens,
+            c.row.elements
         );
-        println!("    {:>8} {:>9} {:>10} {:>8} {:>8} {:>8}", "size", "elements", "E/E_mu", "std", "nu", "std");
+        println!(
+            "    {:>8} {:>9} {:>10} {:>8} {:>8} {:>8}",
+            "size", "elements", "E/E_mu", "std", "nu", "std"
+        );
         for s in &c.sizes {
             println!(
                 "    {:>8} {:>9.0} {:>10.5} {:>8.5} {:>8.4} {:>8.4}",
-                s.n_elements, s.mean_elements, s.modulus_ratio_mean, s.modulus_ratio_std, s.poisson_ratio_mean, s.poisson_ratio_std
+                s.n_elements,
+                s.mean_elements,
+                s.modulus_ratio_mean,
+                s.modulus_ratio_std,
+                s.poisson_ratio_mean,
+                s.poisson_ratio_std
             );
         }
     }
@@ -386,9 +426,15 @@ fn print_calibration(r: &calibration::CalibrationReport) {
 fn print_body_report(r: &BodyReport, paper_elements: Option<f64>) {
     let paper = paper_elements.map(|n| format!(" (paper: {n:.0})")).unwrap_or_default();
     println!("wheel {} seed {}", r.designation, r.seed);
-    println!("  elements N_DE          {}{paper}; packed with margins: {}", r.n_elements, r.n_elements_packed);
+    println!(
+        "  elements N_DE          {}{paper}; packed with margins: {}",
+        r.n_elements, r.n_elements_packed
+    );
     println!("  volume fraction V_g    {:.4} (target {:.4})", r.volume_fraction, r.volume_fraction_target);
-    println!("  mean diameter          {:.4} mm (target {:.4} mm)", r.mean_diameter_mm, r.mean_diameter_target_mm);
+    println!(
+        "  mean diameter          {:.4} mm (target {:.4} mm)",
+        r.mean_diameter_mm, r.mean_diameter_target_mm
+    );
     println!("  grain-size range       {:.4} .. {:.4} mm", r.diameter_range_mm[0], r.diameter_range_mm[1]);
     println!("  mean coordination      {:.2}", r.coordination);
     println!(
@@ -397,7 +443,10 @@ fn print_body_report(r: &BodyReport, paper_elements: Option<f64>) {
     );
     println!("  sub-region V_g spread  {:.2}% (largest |V_k/mean - 1| of 8)", 100.0 * r.sub_region_spread);
     println!("  beams                  {}", r.n_beams);
-    println!("  dense packing fraction {:.4}, shrink factor r {:.4}", r.dense_volume_fraction, r.shrink_factor);
+    println!(
+        "  dense packing fraction {:.4}, shrink factor r {:.4}",
+        r.dense_volume_fraction, r.shrink_factor
+    );
     println!(
         "  beams: r_mu {:.4}, E_mu {:.1} GPa (E_s {:.1} GPa)",
         r.beam_radius_ratio, r.beam_modulus_gpa, r.young_modulus_gpa
@@ -409,7 +458,11 @@ fn print_outputs(o: &grinding_contact::model::ContactOutputs) {
     println!("contact length l_c       {:.3} ± {:.3} mm", o.contact_length * 1e3, o.contact_length_std * 1e3);
     println!("geometric length l_g     {:.3} mm", o.geometric_contact_length * 1e3);
     println!("effective depth a_e      {:.2} um", o.effective_depth * 1e6);
-    println!("max penetration dMAX     {:.2} ± {:.2} um", o.peak_penetration * 1e6, o.peak_penetration_std * 1e6);
+    println!(
+        "max penetration dMAX     {:.2} ± {:.2} um",
+        o.peak_penetration * 1e6,
+        o.peak_penetration_std * 1e6
+    );
     println!("grit deflection max/mean {:.3} / {:.3} um", o.deflection_max * 1e6, o.deflection_mean * 1e6);
     println!("grits in contact N_c     {:.1}", o.contacts_mean);
     println!("dynamic density G_dyn    {:.2} 1/mm2", o.grain_density * 1e-6);

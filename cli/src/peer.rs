@@ -37,12 +37,8 @@ pub struct LammpsFiles {
 
 /// The same run with one bond type per beam, each with that beam's stiffnesses: the same
 /// system as this project's.
-pub const PER_BEAM: LammpsFiles = LammpsFiles {
-    data: "wheel.data",
-    coefficients: "bond_coeffs.in",
-    input: "in.peer",
-    dump: "final.dump",
-};
+pub const PER_BEAM: LammpsFiles =
+    LammpsFiles { data: "wheel.data", coefficients: "bond_coeffs.in", input: "in.peer", dump: "final.dump" };
 
 /// The same run with one bond type for all beams, of the mean stiffnesses: not the same
 /// system, but LAMMPS's cheapest case (no per-type coefficient look-up spread over memory).
@@ -109,14 +105,8 @@ pub fn run(
         let title = format!("GrindingContact {} seed {seed}", case.name);
         for (files, one_type) in [(PER_BEAM, false), (ONE_TYPE, true)] {
             write_file(&dir.join(files.data), &lammps_data(body, &title, one_type))?;
-            write_file(
-                &dir.join(files.coefficients),
-                &lammps_bond_coeffs(body, one_type)?,
-            )?;
-            write_file(
-                &dir.join(files.input),
-                &lammps_input(&title, body, &files, dt, steps, acceleration),
-            )?;
+            write_file(&dir.join(files.coefficients), &lammps_bond_coeffs(body, one_type)?)?;
+            write_file(&dir.join(files.input), &lammps_input(&title, body, &files, dt, steps, acceleration))?;
         }
     }
 
@@ -125,23 +115,16 @@ pub fn run(
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().map_err(|e| e.to_string())?;
     let cpu_start = process_cpu_seconds();
     let outcome = pool.install(|| solver.run(&mut load, None)).map_err(err)?;
-    let cpu_seconds = process_cpu_seconds()
-        .zip(cpu_start)
-        .map(|(end, start)| end - start);
+    let cpu_seconds = process_cpu_seconds().zip(cpu_start).map(|(end, start)| end - start);
     let translations = |i: usize| {
         let k = DOFS_PER_ELEMENT * i;
-        [
-            outcome.displacement[k],
-            outcome.displacement[k + 1],
-            outcome.displacement[k + 2],
-        ]
+        [outcome.displacement[k], outcome.displacement[k + 1], outcome.displacement[k + 2]]
     };
     let max_displacement_m = (0..body.len())
         .map(|i| translations(i).iter().map(|u| u * u).sum::<f64>().sqrt())
         .fold(0.0, f64::max);
     if let Some(path) = displacement {
-        let mut text =
-            String::from("# id ux uy uz [m] after the run (ids as in the LAMMPS data file)\n");
+        let mut text = String::from("# id ux uy uz [m] after the run (ids as in the LAMMPS data file)\n");
         for i in 0..body.len() {
             let [x, y, z] = translations(i);
             // Writing into a String cannot fail.
@@ -172,10 +155,7 @@ pub fn print(r: &PeerRun) {
         "{} seed {}: {} elements ({} clamped), {} beams, time step {:.4e} s",
         r.case, r.seed, r.n_elements, r.n_clamped, r.n_beams, r.time_step_s
     );
-    let cpu = r
-        .cpu_seconds
-        .map(|s| format!(" ({s:.3} s CPU)"))
-        .unwrap_or_default();
+    let cpu = r.cpu_seconds.map(|s| format!(" ({s:.3} s CPU)")).unwrap_or_default();
     println!(
         "  {} undamped steps in {:.3} s{cpu}: {:.3e} bond updates/s (one thread); largest displacement {:.3e} m",
         r.steps, r.seconds, r.bond_updates_per_s, r.max_displacement_m
@@ -225,24 +205,12 @@ fn lammps_data(body: &Body, title: &str, one_type: bool) -> String {
     }
     let mut text = String::new();
     // Writing into a String cannot fail: the results of writeln! are ignored below.
-    let _ = writeln!(
-        text,
-        "{title}: wheel slice for LAMMPS bpm/rotational (SI units)\n"
-    );
+    let _ = writeln!(text, "{title}: wheel slice for LAMMPS bpm/rotational (SI units)\n");
     let bond_types = if one_type { 1 } else { body.beams.len() };
-    let _ = writeln!(
-        text,
-        "{n} atoms\n2 atom types\n{} bonds\n{bond_types} bond types\n",
-        body.beams.len()
-    );
+    let _ = writeln!(text, "{n} atoms\n2 atom types\n{} bonds\n{bond_types} bond types\n", body.beams.len());
     for (d, axis) in ["x", "y", "z"].iter().enumerate() {
         let margin = 0.1 * (upper[d] - lower[d]);
-        let _ = writeln!(
-            text,
-            "{:e} {:e} {axis}lo {axis}hi",
-            lower[d] - margin,
-            upper[d] + margin
-        );
+        let _ = writeln!(text, "{:e} {:e} {axis}lo {axis}hi", lower[d] - margin, upper[d] + margin);
     }
     let _ = writeln!(text, "\nAtoms # bpm/sphere\n");
     for i in 0..n {
@@ -250,15 +218,7 @@ fn lammps_data(body: &Body, title: &str, one_type: bool) -> String {
         let density = body.masses[i] / (4.0 / 3.0 * std::f64::consts::PI * r * r * r);
         let p = &body.positions[i];
         let kind = if body.clamped[i] { 2 } else { 1 };
-        let _ = writeln!(
-            text,
-            "{} 1 {kind} {:e} {density:e} {:e} {:e} {:e}",
-            i + 1,
-            2.0 * r,
-            p.x,
-            p.y,
-            p.z
-        );
+        let _ = writeln!(text, "{} 1 {kind} {:e} {density:e} {:e} {:e} {:e}", i + 1, 2.0 * r, p.x, p.y, p.z);
     }
     let _ = writeln!(text, "\nBonds\n");
     for (index, beam) in body.beams.iter().enumerate() {
@@ -296,12 +256,7 @@ fn lammps_bond_coeffs(body: &Body, one_type: bool) -> Result<String, String> {
     for (index, row) in rows.iter().enumerate() {
         let values: Vec<String> = row.iter().map(|v| format!("{v:e}")).collect();
         // Writing into a String cannot fail.
-        let _ = writeln!(
-            text,
-            "bond_coeff {} {} 0 0 0 0",
-            index + 1,
-            values.join(" ")
-        );
+        let _ = writeln!(text, "bond_coeff {} {} 0 0 0 0", index + 1, values.join(" "));
     }
     Ok(text)
 }
@@ -366,18 +321,8 @@ mod tests {
             serde_json::from_str("[[0.0, 0.0, 0.0], [0.35e-3, 0.0, 0.0], [0.35e-3, 0.3e-3, 0.0]]")
                 .expect("three 3-vectors");
         let beams = vec![
-            Beam {
-                a: 0,
-                b: 1,
-                length: 0.35e-3,
-                radius: 0.09e-3,
-            },
-            Beam {
-                a: 1,
-                b: 2,
-                length: 0.3e-3,
-                radius: 0.07e-3,
-            },
+            Beam { a: 0, b: 1, length: 0.35e-3, radius: 0.09e-3 },
+            Beam { a: 1, b: 2, length: 0.3e-3, radius: 0.07e-3 },
         ];
         let mut body = Body {
             positions,
@@ -386,31 +331,18 @@ mod tests {
             inertias: Vec::new(),
             beams,
             clamped: vec![true, false, false],
-            material: BeamMaterial {
-                young_modulus: 100e9,
-                poisson_ratio: 0.25,
-            },
+            material: BeamMaterial { young_modulus: 100e9, poisson_ratio: 0.25 },
         };
         body.distribute_mass(1e-6);
         body
     }
 
     fn coefficient_rows(text: &str) -> Vec<Vec<f64>> {
-        text.lines()
-            .map(|l| {
-                l.split_whitespace()
-                    .skip(2)
-                    .map(|v| v.parse().unwrap())
-                    .collect()
-            })
-            .collect()
+        text.lines().map(|l| l.split_whitespace().skip(2).map(|v| v.parse().unwrap()).collect()).collect()
     }
 
     fn close(actual: f64, expected: f64) {
-        assert!(
-            (actual - expected).abs() <= 1e-12 * expected.abs(),
-            "{actual} vs {expected}"
-        );
+        assert!((actual - expected).abs() <= 1e-12 * expected.abs(), "{actual} vs {expected}");
     }
 
     #[test]
@@ -439,13 +371,7 @@ mod tests {
     fn data_file_gives_lammps_the_body_masses_clamps_and_bonds() {
         let body = chain();
         let text = lammps_data(&body, "test", false);
-        let atoms = text
-            .split("Atoms # bpm/sphere")
-            .nth(1)
-            .unwrap()
-            .split("Bonds")
-            .next()
-            .unwrap();
+        let atoms = text.split("Atoms # bpm/sphere").nth(1).unwrap().split("Bonds").next().unwrap();
         let atoms: Vec<Vec<f64>> = atoms
             .lines()
             .filter(|l| !l.trim().is_empty())
@@ -455,28 +381,16 @@ mod tests {
         for (i, atom) in atoms.iter().enumerate() {
             let radius = 0.5 * atom[3];
             close(radius, body.radii[i]);
-            close(
-                atom[4] * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3),
-                body.masses[i],
-            );
+            close(atom[4] * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3), body.masses[i]);
             assert_eq!(atom[2], if body.clamped[i] { 2.0 } else { 1.0 });
             // Shortest round-trip formatting: the positions come back exactly.
             assert_eq!(
                 [atom[5], atom[6], atom[7]],
-                [
-                    body.positions[i].x,
-                    body.positions[i].y,
-                    body.positions[i].z
-                ]
+                [body.positions[i].x, body.positions[i].y, body.positions[i].z]
             );
         }
-        let bonds: Vec<&str> = text
-            .split("Bonds\n")
-            .nth(1)
-            .unwrap()
-            .lines()
-            .filter(|l| !l.is_empty())
-            .collect();
+        let bonds: Vec<&str> =
+            text.split("Bonds\n").nth(1).unwrap().lines().filter(|l| !l.is_empty()).collect();
         assert_eq!(bonds, ["1 1 1 2", "2 2 2 3"]);
         let one = lammps_data(&body, "test", true);
         assert!(one.contains("1 bond types") && one.contains("2 1 2 3"));

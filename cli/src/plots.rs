@@ -23,7 +23,8 @@ fn err<E: std::fmt::Display>(e: E) -> String {
 pub fn write_validation_plots(dir: &Path, rows: &[CaseRow], _wheels: u32) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     // A second registration of the same family is harmless; a failure only means no font.
-    register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| "cannot load the plot font".to_string())?;
+    register_font("sans-serif", FontStyle::Normal, FONT)
+        .map_err(|_| "cannot load the plot font".to_string())?;
     contact_length_plot(&dir.join("contact_length.png"), rows)?;
     deflection_plot(&dir.join("deflection.png"))?;
     bearing_ratio_plot(&dir.join("bearing_ratio.png"))?;
@@ -56,7 +57,8 @@ pub fn write_icon(path: &Path) -> Result<(), String> {
         let r = f64::from(radius) - 6.0 - 9.0 * f64::from(ring);
         let count = (2.0 * std::f64::consts::PI * r / 11.0).floor() as i32;
         for k in 0..count {
-            let angle = (f64::from(k) + 0.5 * f64::from(ring % 2)) * 2.0 * std::f64::consts::PI / f64::from(count);
+            let angle =
+                (f64::from(k) + 0.5 * f64::from(ring % 2)) * 2.0 * std::f64::consts::PI / f64::from(count);
             let (x, y) = (f64::from(cx) + r * angle.cos(), f64::from(cy) + r * angle.sin());
             root.draw(&Circle::new((x.round() as i32, y.round() as i32), 3, RGBColor(90, 60, 35).filled()))
                 .map_err(err)?;
@@ -88,7 +90,11 @@ fn contact_length_plot(path: &Path, rows: &[CaseRow]) -> Result<(), String> {
         .x_labels(rows.len())
         .x_label_formatter(&|x| {
             let i = x.round() as usize;
-            if (x - x.round()).abs() < 1e-6 { names.get(i).cloned().unwrap_or_default() } else { String::new() }
+            if (x - x.round()).abs() < 1e-6 {
+                names.get(i).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
         })
         .y_desc("l_c [mm]")
         .label_style(("sans-serif", 13))
@@ -97,16 +103,25 @@ fn contact_length_plot(path: &Path, rows: &[CaseRow]) -> Result<(), String> {
     let x = |i: usize| i as f64;
     chart
         .draw_series(rows.iter().enumerate().map(|(i, r)| {
-            ErrorBar::new_vertical(x(i), r.l_c_mm - r.l_c_std_mm, r.l_c_mm, r.l_c_mm + r.l_c_std_mm, BLUE.filled(), 8)
+            ErrorBar::new_vertical(
+                x(i),
+                r.l_c_mm - r.l_c_std_mm,
+                r.l_c_mm,
+                r.l_c_mm + r.l_c_std_mm,
+                BLUE.filled(),
+                8,
+            )
         }))
         .map_err(err)?
         .label("this model (mean ± std)")
         .legend(|(x, y)| Circle::new((x, y), 4, BLUE.filled()));
     chart
-        .draw_series(rows.iter().enumerate().filter_map(|(i, r)| Some(Rectangle::new(
-            [(x(i) - 0.12, r.exp_l_c_mm? - 0.03), (x(i) + 0.12, r.exp_l_c_mm? + 0.03)],
-            BLACK.filled(),
-        ))))
+        .draw_series(rows.iter().enumerate().filter_map(|(i, r)| {
+            Some(Rectangle::new(
+                [(x(i) - 0.12, r.exp_l_c_mm? - 0.03), (x(i) + 0.12, r.exp_l_c_mm? + 0.03)],
+                BLACK.filled(),
+            ))
+        }))
         .map_err(err)?
         .label("experiment (APS)")
         .legend(|(x, y)| Rectangle::new([(x - 5, y - 3), (x + 5, y + 3)], BLACK.filled()));
@@ -154,7 +169,10 @@ fn deflection_plot(path: &Path) -> Result<(), String> {
     let root = BitMapBackend::new(path, (1100, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let mut chart = ChartBuilder::on(&root)
-        .caption(format!("Surface peaks unloaded and loaded, {DEFLECTION_CASE}, wheel 1 (paper Fig. 15)"), ("sans-serif", 22))
+        .caption(
+            format!("Surface peaks unloaded and loaded, {DEFLECTION_CASE}, wheel 1 (paper Fig. 15)"),
+            ("sans-serif", 22),
+        )
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(60)
@@ -176,15 +194,19 @@ fn deflection_plot(path: &Path) -> Result<(), String> {
     let l_g = (2.0 * wheel.slice.radius * a_e * 1e-6).sqrt() * 1e3;
     chart
         .draw_series(LineSeries::new(
-            (0..=50).map(|k| {
-                let z = l_g * k as f64 / 50.0;
-                (z, (a_e * (z / l_g).powi(2)).min(a_e))
-            }).chain([(5.0, a_e)]),
+            (0..=50)
+                .map(|k| {
+                    let z = l_g * k as f64 / 50.0;
+                    (z, (a_e * (z / l_g).powi(2)).min(a_e))
+                })
+                .chain([(5.0, a_e)]),
             BLACK.stroke_width(1),
         ))
         .map_err(err)?;
     chart
-        .draw_series(unloaded.iter().filter(|p| p.0.abs() < 5.0).map(|&p| Circle::new(p, 3, RGBColor(160, 160, 160))))
+        .draw_series(
+            unloaded.iter().filter(|p| p.0.abs() < 5.0).map(|&p| Circle::new(p, 3, RGBColor(160, 160, 160))),
+        )
         .map_err(err)?
         .label("peaks, unloaded (spun)")
         .legend(|(x, y)| Circle::new((x, y), 3, RGBColor(160, 160, 160)));

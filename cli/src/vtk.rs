@@ -5,8 +5,8 @@ use std::path::Path;
 
 use grinding_contact::body::{Body, DOFS_PER_ELEMENT};
 use vtkio::model::{
-    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, ElementType, IOBuffer, UnstructuredGridPiece, Version,
-    VertexNumbers, Vtk,
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, ElementType, IOBuffer, UnstructuredGridPiece,
+    Version, VertexNumbers, Vtk,
 };
 
 /// Writes `body` (and, if given, its displacement field, 6 per element) to `path`.
@@ -48,7 +48,13 @@ pub fn write_body(path: &Path, body: &Body, displacement: Option<&[f64]>) -> Res
         file_path: None,
         data: DataSet::inline(UnstructuredGridPiece {
             points: IOBuffer::F64(points),
-            cells: Cells { cell_verts: VertexNumbers::Legacy { num_cells: (n + body.beams.len()) as u32, vertices: vertices.iter().map(|&v| v as u32).collect() }, types },
+            cells: Cells {
+                cell_verts: VertexNumbers::Legacy {
+                    num_cells: (n + body.beams.len()) as u32,
+                    vertices: vertices.iter().map(|&v| v as u32).collect(),
+                },
+                types,
+            },
             data: Attributes { point: point_data, cell: Vec::new() },
         }),
     };

@@ -97,7 +97,9 @@ fn guarded(
         // SAFETY: see `instance`; the borrow of the panicked closure has ended.
         if let Some(i) = unsafe { instance(c) } {
             i.phase = Phase::Error;
-            i.fail(&format!("{function}: internal error (panic: {what}); the instance is now in the Error phase"));
+            i.fail(&format!(
+                "{function}: internal error (panic: {what}); the instance is now in the Error phase"
+            ));
         }
         status::ERROR
     })
@@ -233,11 +235,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let expected = match model_description::guid() {
             Ok(g) => g,
             Err(e) => {
-                log_without_instance(
-                    &host,
-                    &name,
-                    &format!("fmi2Instantiate: cannot derive the GUID: {e}"),
-                );
+                log_without_instance(&host, &name, &format!("fmi2Instantiate: cannot derive the GUID: {e}"));
                 return std::ptr::null_mut();
             }
         };
@@ -437,10 +435,7 @@ unsafe fn store(state: *mut fmi2FMUstate, new: Snapshot) -> bool {
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetFMUstate(
-    c: fmi2Component,
-    FMUstate: *mut fmi2FMUstate,
-) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     guarded(c, "fmi2GetFMUstate", mask::ANY, |i| {
         if FMUstate.is_null() {
             return i.fail("fmi2GetFMUstate: FMUstate is NULL");
@@ -471,10 +466,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(
-    c: fmi2Component,
-    FMUstate: *mut fmi2FMUstate,
-) -> fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     guarded(c, "fmi2FreeFMUstate", mask::ANY, |i| {
         if FMUstate.is_null() {
             return i.fail("fmi2FreeFMUstate: FMUstate is NULL");
@@ -505,8 +497,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 ) -> fmi2Status {
     guarded(c, "fmi2SerializedFMUstateSize", mask::ANY, |i| {
         let Some(s) = (unsafe { snapshot(FMUstate) }) else {
-            return i
-                .fail("fmi2SerializedFMUstateSize: FMUstate is NULL or not a state of this FMU");
+            return i.fail("fmi2SerializedFMUstateSize: FMUstate is NULL or not a state of this FMU");
         };
         if size.is_null() {
             return i.fail("fmi2SerializedFMUstateSize: size is NULL");
@@ -543,9 +534,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
             ));
         }
         // SAFETY: the host provides `size` >= bytes.len() writable bytes.
-        unsafe {
-            std::ptr::copy_nonoverlapping(bytes.as_ptr(), serializedState as *mut u8, bytes.len())
-        };
+        unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), serializedState as *mut u8, bytes.len()) };
         status::OK
     })
 }
@@ -593,9 +582,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
     guarded(c, "fmi2GetDirectionalDerivative", mask::GET, |i| {
-        i.fail(
-            "fmi2GetDirectionalDerivative is not provided (providesDirectionalDerivative = false)",
-        )
+        i.fail("fmi2GetDirectionalDerivative is not provided (providesDirectionalDerivative = false)")
     })
 }
 
@@ -681,7 +668,9 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
             unsafe { *value = i.time() };
             status::OK
         } else {
-            i.fail(&format!("fmi2GetRealStatus: status kind {s} has no Real value (allowed: fmi2LastSuccessfulTime)"))
+            i.fail(&format!(
+                "fmi2GetRealStatus: status kind {s} has no Real value (allowed: fmi2LastSuccessfulTime)"
+            ))
         }
     })
 }
@@ -715,7 +704,12 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
             unsafe { *value = 0 };
             status::OK
         } else {
-            i.report(status::DISCARD, &format!("fmi2GetBooleanStatus: status kind {s} has no Boolean value (allowed: fmi2Terminated)"))
+            i.report(
+                status::DISCARD,
+                &format!(
+                    "fmi2GetBooleanStatus: status kind {s} has no Boolean value (allowed: fmi2Terminated)"
+                ),
+            )
         }
     })
 }

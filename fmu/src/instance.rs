@@ -34,8 +34,7 @@ pub mod status {
 }
 
 /// The host's logger (C-variadic; called with the message as the only format string).
-pub type Logger =
-    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+pub type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
 
 /// The FMI phases of a Co-Simulation instance (FMI 2.0, Fig. 9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -128,9 +127,7 @@ impl Host {
         let Ok(cat) = CString::new(LOG_CATEGORIES[category].0) else { return };
         // SAFETY: the logger was given by the host for this purpose; every pointer is a valid
         // NUL-terminated string that lives for the call.
-        unsafe {
-            logger(self.environment, instance_name.as_ptr(), status, cat.as_ptr(), text.as_ptr())
-        }
+        unsafe { logger(self.environment, instance_name.as_ptr(), status, cat.as_ptr(), text.as_ptr()) }
     }
 }
 
@@ -186,9 +183,7 @@ fn variable_of(variables: &[Variable], e: &grinding_contact::Error) -> String {
     let words = format!("_{field}_");
     prefix
         .or_else(|| {
-            settable()
-                .filter(|v| words.contains(&format!("_{}_", last(v))))
-                .max_by_key(|v| last(v).len())
+            settable().filter(|v| words.contains(&format!("_{}_", last(v)))).max_by_key(|v| last(v).len())
         })
         .map(|v| format!(" (FMU variable {})", v.name))
         .unwrap_or_default()
@@ -301,12 +296,13 @@ impl Instance {
     /// fmi2SetupExperiment.
     pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> i32 {
         if !start_time.is_finite() {
-            return self.fail(&format!(
-                "fmi2SetupExperiment: startTime = {start_time} (allowed: a finite value)"
-            ));
+            return self
+                .fail(&format!("fmi2SetupExperiment: startTime = {start_time} (allowed: a finite value)"));
         }
         if let Some(stop) = stop_time.filter(|&s| s.is_nan() || s < start_time) {
-            return self.fail(&format!("fmi2SetupExperiment: stopTime = {stop} (allowed: stopTime >= startTime = {start_time})"));
+            return self.fail(&format!(
+                "fmi2SetupExperiment: stopTime = {stop} (allowed: stopTime >= startTime = {start_time})"
+            ));
         }
         self.start_time = start_time;
         self.time = start_time;
@@ -424,9 +420,8 @@ impl Instance {
     /// fmi2DoStep: the balanced state for the inputs set before; h only advances time.
     pub fn do_step(&mut self, t: f64, h: f64) -> i32 {
         if !(h.is_finite() && h > 0.0) {
-            return self.fail(&format!(
-                "fmi2DoStep: communicationStepSize = {h} (allowed: 0 < value, finite)"
-            ));
+            return self
+                .fail(&format!("fmi2DoStep: communicationStepSize = {h} (allowed: 0 < value, finite)"));
         }
         let tolerance = 1e-9 * self.time.abs().max(1.0);
         if !t.is_finite() || (t - self.time).abs() > tolerance {
@@ -452,10 +447,7 @@ impl Instance {
             // The balanced state is still valid past stopTime (quasi-static), hence a warning.
             Some(stop) if self.time > stop + 1e-9 * stop.abs().max(1.0) => self.report(
                 status::WARNING,
-                &format!(
-                    "fmi2DoStep: the step ends at t = {} (allowed: <= stopTime = {stop})",
-                    self.time
-                ),
+                &format!("fmi2DoStep: the step ends at t = {} (allowed: <= stopTime = {stop})", self.time),
             ),
             _ => converged,
         }
@@ -510,8 +502,7 @@ impl Instance {
         if !type_ok {
             return error(format!("variable {} (vr {vr}) is not of type {wanted}", v.name));
         }
-        let computed =
-            v.causality() == Causality::Output && !matches!(v.access, Access::ConstantReal(_));
+        let computed = v.causality() == Causality::Output && !matches!(v.access, Access::ConstantReal(_));
         if computed && self.phase == Phase::InitializationMode {
             if let Err(e) = self.ensure_solved() {
                 return error(format!("{} cannot be computed in initialization mode: {e}", v.name));
@@ -569,8 +560,7 @@ impl Instance {
             }
             (Access::ParameterEnumeration { ty, set, .. }, Value::Integer(i)) => {
                 if !set(&mut self.parameters, i) {
-                    let items: Vec<String> =
-                        ty.items.iter().map(|(n, x, _)| format!("{x} ({n})")).collect();
+                    let items: Vec<String> = ty.items.iter().map(|(n, x, _)| format!("{x} ({n})")).collect();
                     return error(format!(
                         "{} = {i} is no item of {} (allowed: {})",
                         v.name,
@@ -579,17 +569,10 @@ impl Instance {
                     ));
                 }
             }
-            (Access::ParameterBoolean { set, .. }, Value::Boolean(b)) => {
-                set(&mut self.parameters, b)
-            }
-            (Access::ParameterString { set, .. }, Value::String(s)) => {
-                set(&mut self.parameters, &s)
-            }
+            (Access::ParameterBoolean { set, .. }, Value::Boolean(b)) => set(&mut self.parameters, b),
+            (Access::ParameterString { set, .. }, Value::String(s)) => set(&mut self.parameters, &s),
             (_, value) => {
-                return error(format!(
-                    "variable {} (vr {vr}) is not of the type of {value:?}",
-                    v.name
-                ));
+                return error(format!("variable {} (vr {vr}) is not of the type of {value:?}", v.name));
             }
         }
         self.dirty = true;
@@ -632,11 +615,7 @@ impl Instance {
 
     /// fmi2SetReal / Integer / Boolean / String. Stops at the first refused value; values set
     /// before it stay set.
-    pub fn set_values(
-        &mut self,
-        function: &str,
-        values: impl IntoIterator<Item = (u32, Value)>,
-    ) -> i32 {
+    pub fn set_values(&mut self, function: &str, values: impl IntoIterator<Item = (u32, Value)>) -> i32 {
         for (vr, value) in values {
             if let Err((s, m)) = self.set(vr, value) {
                 return self.report(s, &format!("{function}: {m}"));
@@ -698,14 +677,8 @@ mod tests {
     fn library_errors_are_traced_to_the_fmu_variable_of_their_field() {
         let vars = model_description::variables();
         let of = |e: Error| variable_of(&vars, &e);
-        assert_eq!(
-            of(Error::out_of_range("normal_force_n_per_m", -1.0, "0 <= value")),
-            " (FMU variable Fn)"
-        );
-        assert_eq!(
-            of(Error::out_of_range("wheel_diameter_m", 0.0, "0 < value")),
-            " (FMU variable d_s)"
-        );
+        assert_eq!(of(Error::out_of_range("normal_force_n_per_m", -1.0, "0 <= value")), " (FMU variable Fn)");
+        assert_eq!(of(Error::out_of_range("wheel_diameter_m", 0.0, "0 < value")), " (FMU variable d_s)");
         let designation = Error::Designation {
             designation: "Q9".into(),
             field: "mesh",
@@ -713,22 +686,13 @@ mod tests {
             allowed: "FEPA F".into(),
         };
         assert_eq!(of(designation), " (FMU variable wheel)");
-        assert_eq!(
-            of(Error::out_of_range("dresser_width_m", 0.0, "0 < value")),
-            " (FMU variable b_d)"
-        );
-        assert_eq!(
-            of(Error::out_of_range("slice_width_m", 0.0, "0 < value")),
-            " (FMU variable b_s)"
-        );
+        assert_eq!(of(Error::out_of_range("dresser_width_m", 0.0, "0 < value")), " (FMU variable b_d)");
+        assert_eq!(of(Error::out_of_range("slice_width_m", 0.0, "0 < value")), " (FMU variable b_s)");
         assert_eq!(
             of(Error::out_of_range("packing_margin_in_grains", 0.0, "0.5 <= value")),
             " (FMU variable packingMargin)"
         );
-        assert_eq!(
-            of(Error::out_of_range("ensemble_wheels", 0.0, "1 <= value")),
-            " (FMU variable nWheels)"
-        );
+        assert_eq!(of(Error::out_of_range("ensemble_wheels", 0.0, "1 <= value")), " (FMU variable nWheels)");
         assert_eq!(of(Error::out_of_range("forces_n", f64::NAN, "finite")), "");
         assert_eq!(of(Error::Solver("singular".into())), "");
     }

@@ -62,16 +62,13 @@ pub struct SnapshotData {
 /// 64-bit FNV-1a: every step is a bijection of the hash state, so any change of one byte
 /// changes the result.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes
-        .iter()
-        .fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
 }
 
 impl SnapshotData {
     /// The serialised bytes.
     pub fn serialize(&self) -> Result<Vec<u8>, String> {
-        let payload =
-            serde_json::to_vec(self).map_err(|e| format!("cannot serialise the FMU state: {e}"))?;
+        let payload = serde_json::to_vec(self).map_err(|e| format!("cannot serialise the FMU state: {e}"))?;
         let mut out = Vec::with_capacity(HEADER + payload.len() + TRAILER);
         out.extend_from_slice(MAGIC);
         out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
@@ -93,7 +90,10 @@ impl SnapshotData {
             ));
         }
         if &bytes[..8] != MAGIC {
-            return Err("serialised FMU state does not start with the magic GCFMUST: not a GrindingContact state".into());
+            return Err(
+                "serialised FMU state does not start with the magic GCFMUST: not a GrindingContact state"
+                    .into(),
+            );
         }
         let mut word4 = [0u8; 4];
         word4.copy_from_slice(&bytes[8..12]);

@@ -8,9 +8,7 @@ use std::path::PathBuf;
 /// existing directory. The error says what is wrong with the URI.
 pub fn resource_directory(uri: &str) -> Result<PathBuf, String> {
     let rest = uri.strip_prefix("file:").ok_or_else(|| {
-        format!(
-            "fmuResourceLocation {uri:?} is not a file URI (allowed: file:///path or file:/path)"
-        )
+        format!("fmuResourceLocation {uri:?} is not a file URI (allowed: file:///path or file:/path)")
     })?;
     let path = if let Some(authority_and_path) = rest.strip_prefix("//") {
         // file://host/path: only an empty host or localhost is this machine.
@@ -49,9 +47,7 @@ fn percent_decode(text: &str) -> Result<Vec<u8>, String> {
             let hex = bytes.get(i + 1..i + 3).and_then(|h| std::str::from_utf8(h).ok());
             match hex.and_then(|h| u8::from_str_radix(h, 16).ok()) {
                 Some(b) => out.push(b),
-                None => {
-                    return Err(format!("invalid percent escape at byte {i} (allowed: %XX, X hex)"))
-                }
+                None => return Err(format!("invalid percent escape at byte {i} (allowed: %XX, X hex)")),
             }
             i += 3;
         } else {
@@ -72,11 +68,9 @@ mod tests {
         std::fs::create_dir_all(&dir).expect("temp dir");
         let p = dir.to_str().expect("utf-8 temp dir");
         let escaped = p.replace('%', "%25").replace(' ', "%20");
-        for uri in [
-            format!("file://{escaped}"),
-            format!("file://localhost{escaped}/"),
-            format!("file:{escaped}"),
-        ] {
+        for uri in
+            [format!("file://{escaped}"), format!("file://localhost{escaped}/"), format!("file:{escaped}")]
+        {
             let got = resource_directory(&uri).unwrap_or_else(|e| panic!("{uri}: {e}"));
             assert_eq!(got.canonicalize().ok(), dir.canonicalize().ok(), "{uri}");
         }
@@ -84,13 +78,9 @@ mod tests {
 
     #[test]
     fn malformed_or_foreign_uris_are_refused_with_a_reason() {
-        for uri in [
-            "http://x/y",
-            "file://server/share",
-            "file:relative",
-            "file:///tmp/%zz",
-            "file:///no/such/dir",
-        ] {
+        for uri in
+            ["http://x/y", "file://server/share", "file:relative", "file:///tmp/%zz", "file:///no/such/dir"]
+        {
             let e = resource_directory(uri).expect_err(uri);
             assert!(e.contains("fmuResourceLocation"), "{e}");
         }

@@ -22,11 +22,10 @@ fn instantiate() -> fmi2Component {
     let name = CString::new("abi").expect("no NUL");
     let guid = CString::new(model_description::guid().expect("guid")).expect("no NUL");
     let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
-    let uri = CString::new(format!("file://{}", data.canonicalize().expect("data/").display()))
-        .expect("no NUL");
+    let uri =
+        CString::new(format!("file://{}", data.canonicalize().expect("data/").display())).expect("no NUL");
     // SAFETY: valid strings and callbacks for the duration of the call (copied by the FMU).
-    let c =
-        unsafe { fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), uri.as_ptr(), &callbacks, 0, 0) };
+    let c = unsafe { fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), uri.as_ptr(), &callbacks, 0, 0) };
     assert!(!c.is_null());
     c
 }
@@ -43,12 +42,7 @@ fn set_loads(c: fmi2Component, loads: &Loads) {
 }
 
 /// Every output as the FMU returns it, and as the table maps the library outputs.
-fn compare_outputs(
-    c: fmi2Component,
-    parameters: &ModelParameters,
-    loads: &Loads,
-    model: &mut ContactModel,
-) {
+fn compare_outputs(c: fmi2Component, parameters: &ModelParameters, loads: &Loads, model: &mut ContactModel) {
     let expected = model.solve(loads).expect("library solves");
     for v in variables().into_iter().filter(|v| v.causality() == Causality::Output) {
         let want = v.value(parameters, loads, Some(&expected)).expect("outputs exist");

@@ -10,11 +10,10 @@ pub mod units;
 pub mod xml;
 
 pub use table::{
-    enumerations, variables, Access, Causality, EnumerationType, Initial, Value, VarType,
-    Variability, Variable,
+    enumerations, variables, Access, Causality, EnumerationType, Initial, Value, VarType, Variability,
+    Variable,
 };
 pub use units::{Unit, UNITS};
 pub use xml::{
-    date_time_utc, guid, model_description_xml, GENERATION_TOOL, LOG_CATEGORIES, MODEL_IDENTIFIER,
-    MODEL_NAME,
+    date_time_utc, guid, model_description_xml, GENERATION_TOOL, LOG_CATEGORIES, MODEL_IDENTIFIER, MODEL_NAME,
 };

@@ -2,11 +2,10 @@
 //! reaches it through a getter/setter pair; its start value is the getter applied to the
 //! library default.
 
-use grinding_contact::model::{
-    pressure_profile_positions, ContactOutputs, PRESSURE_PROFILE_POINTS,
-};
+use grinding_contact::model::{pressure_profile_positions, ContactOutputs, PRESSURE_PROFILE_POINTS};
 use grinding_contact::parameters::{
-    CuttingArcReading, FractureAmplitudeRule, Loads, ModelParameters, PeakDepthReading, ShawFactorReading, SolverKind,
+    CuttingArcReading, FractureAmplitudeRule, Loads, ModelParameters, PeakDepthReading, ShawFactorReading,
+    SolverKind,
 };
 
 /// FMI 2.0 causality.
@@ -247,9 +246,7 @@ impl Variable {
         match self.causality() {
             Causality::Parameter => Some(Initial::Exact),
             Causality::Input => None,
-            Causality::Output if matches!(self.access, Access::ConstantReal(_)) => {
-                Some(Initial::Exact)
-            }
+            Causality::Output if matches!(self.access, Access::ConstantReal(_)) => Some(Initial::Exact),
             Causality::Output => Some(Initial::Calculated),
         }
     }
@@ -303,9 +300,7 @@ impl Variable {
 
     /// Whether `value` lies within the declared [min, max] (and is finite).
     pub fn in_range(&self, value: f64) -> bool {
-        value.is_finite()
-            && self.min.is_none_or(|m| value >= m)
-            && self.max.is_none_or(|m| value <= m)
+        value.is_finite() && self.min.is_none_or(|m| value >= m) && self.max.is_none_or(|m| value <= m)
     }
 
     /// The declared range in words, for error messages.
@@ -530,10 +525,7 @@ pub fn variables() -> Vec<Variable> {
                 &format!("pressureZ[{}]", i + 1),
                 &format!("model::pressure_profile_positions()[{i}]"),
                 ConstantReal(zi),
-                &format!(
-                    "z position of the centre of bin {} of the pressure profile (A at z = 0)",
-                    i + 1
-                ),
+                &format!("z position of the centre of bin {} of the pressure profile (A at z = 0)", i + 1),
             )
             .unit("m", Some("mm")),
         );

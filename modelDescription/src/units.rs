@@ -43,10 +43,7 @@ pub const UNITS: &[Unit] = &[
     Unit {
         name: "m",
         base: base(0, 1, 0, 0),
-        display_units: &[
-            DisplayUnit { name: "mm", factor: 1e3 },
-            DisplayUnit { name: "um", factor: 1e6 },
-        ],
+        display_units: &[DisplayUnit { name: "mm", factor: 1e3 }, DisplayUnit { name: "um", factor: 1e6 }],
     },
     Unit {
         name: "m/s",

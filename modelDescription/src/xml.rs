@@ -8,9 +8,7 @@ use std::io;
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 
-use crate::table::{
-    enumerations, variables, Causality, Initial, Value, VarType, Variability, Variable,
-};
+use crate::table::{enumerations, variables, Causality, Initial, Value, VarType, Variability, Variable};
 use crate::units::UNITS;
 use grinding_contact::parameters::ModelParameters;
 
@@ -69,14 +67,12 @@ struct Xml {
 
 impl Xml {
     fn open(&mut self, name: &str, attributes: &[(&str, String)]) -> io::Result<()> {
-        let e =
-            BytesStart::new(name).with_attributes(attributes.iter().map(|(k, v)| (*k, v.as_str())));
+        let e = BytesStart::new(name).with_attributes(attributes.iter().map(|(k, v)| (*k, v.as_str())));
         self.writer.write_event(Event::Start(e))
     }
 
     fn empty(&mut self, name: &str, attributes: &[(&str, String)]) -> io::Result<()> {
-        let e =
-            BytesStart::new(name).with_attributes(attributes.iter().map(|(k, v)| (*k, v.as_str())));
+        let e = BytesStart::new(name).with_attributes(attributes.iter().map(|(k, v)| (*k, v.as_str())));
         self.writer.write_event(Event::Empty(e))
     }
 
@@ -142,8 +138,11 @@ fn write_variable(xml: &mut Xml, v: &Variable) -> io::Result<()> {
 }
 
 /// The generation tool, with the version of the crate that writes the description.
-pub const GENERATION_TOOL: &str =
-    concat!("GrindingContact package-fmu (grinding-contact-model-description ", env!("CARGO_PKG_VERSION"), ")");
+pub const GENERATION_TOOL: &str = concat!(
+    "GrindingContact package-fmu (grinding-contact-model-description ",
+    env!("CARGO_PKG_VERSION"),
+    ")"
+);
 
 fn write_document(guid: Option<&str>, generation_date: Option<&str>) -> io::Result<String> {
     let vars = variables();
@@ -161,10 +160,7 @@ fn write_document(guid: Option<&str>, generation_date: Option<&str>) -> io::Resu
     if let Some(date) = generation_date {
         root.push(attr("generationDateAndTime", date));
     }
-    root.extend([
-        attr("variableNamingConvention", "structured"),
-        attr("numberOfEventIndicators", "0"),
-    ]);
+    root.extend([attr("variableNamingConvention", "structured"), attr("numberOfEventIndicators", "0")]);
     xml.open("fmiModelDescription", &root)?;
     xml.empty(
         "CoSimulation",
@@ -194,10 +190,7 @@ fn write_document(guid: Option<&str>, generation_date: Option<&str>) -> io::Resu
         }
         xml.empty("BaseUnit", &b)?;
         for d in u.display_units {
-            xml.empty(
-                "DisplayUnit",
-                &[attr("name", d.name), attr("factor", format_real(d.factor))],
-            )?;
+            xml.empty("DisplayUnit", &[attr("name", d.name), attr("factor", format_real(d.factor))])?;
         }
         xml.close("Unit")?;
     }
@@ -210,11 +203,7 @@ fn write_document(guid: Option<&str>, generation_date: Option<&str>) -> io::Resu
         for (name, value, description) in ty.items {
             xml.empty(
                 "Item",
-                &[
-                    attr("name", *name),
-                    attr("value", value.to_string()),
-                    attr("description", *description),
-                ],
+                &[attr("name", *name), attr("value", value.to_string()), attr("description", *description)],
             )?;
         }
         xml.close("Enumeration")?;
@@ -261,22 +250,19 @@ fn write_document(guid: Option<&str>, generation_date: Option<&str>) -> io::Resu
     xml.open("ModelStructure", &[])?;
     xml.open("Outputs", &[])?;
     for (i, v) in vars.iter().enumerate().filter(|(_, v)| v.causality() == Causality::Output) {
-        let deps =
-            if v.variability() == Variability::Constant { String::new() } else { inputs.join(" ") };
+        let deps = if v.variability() == Variability::Constant { String::new() } else { inputs.join(" ") };
         xml.empty("Unknown", &[attr("index", index(i)), attr("dependencies", deps)])?;
     }
     xml.close("Outputs")?;
     xml.open("InitialUnknowns", &[])?;
-    for (i, _) in vars.iter().enumerate().filter(|(_, v)| v.initial() == Some(Initial::Calculated))
-    {
+    for (i, _) in vars.iter().enumerate().filter(|(_, v)| v.initial() == Some(Initial::Calculated)) {
         xml.empty("Unknown", &[attr("index", index(i))])?;
     }
     xml.close("InitialUnknowns")?;
     xml.close("ModelStructure")?;
     xml.close("fmiModelDescription")?;
 
-    String::from_utf8(xml.writer.into_inner())
-        .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))
+    String::from_utf8(xml.writer.into_inner()).map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))
 }
 
 /// 128-bit FNV-1a hash.
@@ -291,14 +277,7 @@ fn fnv1a128(bytes: &[u8]) -> u128 {
 pub fn guid() -> io::Result<String> {
     let h = fnv1a128(write_document(None, None)?.as_bytes());
     let hex = format!("{h:032x}");
-    Ok(format!(
-        "{{{}-{}-{}-{}-{}}}",
-        &hex[0..8],
-        &hex[8..12],
-        &hex[12..16],
-        &hex[16..20],
-        &hex[20..32]
-    ))
+    Ok(format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32]))
 }
 
 /// The complete `modelDescription.xml`; `generation_date` is its generationDateAndTime
@@ -397,8 +376,7 @@ mod tests {
         assert_ne!(p, defaults);
         let mut l = Loads { normal_force: -1.0, tangential_force: -1.0, set_depth: -1.0 };
         for v in &vars {
-            let (_, attrs) =
-                declared.get(&v.name).unwrap_or_else(|| panic!("{} not written", v.name));
+            let (_, attrs) = declared.get(&v.name).unwrap_or_else(|| panic!("{} not written", v.name));
             let Some(start) = attrs.get("start") else {
                 assert!(v.start().is_none(), "{} has no start", v.name);
                 continue;
@@ -451,8 +429,7 @@ mod tests {
                 assert!(v.start().is_some(), "{} needs a start value", v.name);
             }
             if let Some(u) = v.unit {
-                let unit =
-                    crate::units::unit(u).unwrap_or_else(|| panic!("unit {u} of {}", v.name));
+                let unit = crate::units::unit(u).unwrap_or_else(|| panic!("unit {u} of {}", v.name));
                 if let Some(d) = v.display_unit {
                     assert!(unit.display_units.iter().any(|x| x.name == d), "{d} of {}", v.name);
                 }

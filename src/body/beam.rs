@@ -65,14 +65,8 @@ impl BeamStiffness {
     /// (u, v, w, θx, θy, θz) of a then of b: the standard 3D Euler-Bernoulli frame element.
     pub fn local_matrix(&self) -> SMatrix<f64, 12, 12> {
         let mut k = SMatrix::<f64, 12, 12>::zeros();
-        let (ka, kt, k12, k6, k4, k2) = (
-            self.axial,
-            self.torsion,
-            self.shear,
-            self.coupling,
-            self.bending_near,
-            self.bending_far,
-        );
+        let (ka, kt, k12, k6, k4, k2) =
+            (self.axial, self.torsion, self.shear, self.coupling, self.bending_near, self.bending_far);
         let mut set = |i: usize, j: usize, value: f64| {
             k[(i, j)] = value;
             k[(j, i)] = value;
@@ -125,11 +119,7 @@ pub fn local_frame(a: &Vector3<f64>, b: &Vector3<f64>) -> Result<Matrix3<f64>> {
     };
     let second = (helper - axis * axis.dot(&helper)).normalize();
     let third = axis.cross(&second);
-    Ok(Matrix3::from_rows(&[
-        axis.transpose(),
-        second.transpose(),
-        third.transpose(),
-    ]))
+    Ok(Matrix3::from_rows(&[axis.transpose(), second.transpose(), third.transpose()]))
 }
 
 /// The unit vector from `a` to `b`; an error when the two centres coincide (or are not finite).
@@ -158,9 +148,7 @@ pub fn global_stiffness(
     let frame = local_frame(position_a, position_b)?;
     let mut rotation = SMatrix::<f64, 12, 12>::zeros();
     for block in 0..4 {
-        rotation
-            .fixed_view_mut::<3, 3>(3 * block, 3 * block)
-            .copy_from(&frame);
+        rotation.fixed_view_mut::<3, 3>(3 * block, 3 * block).copy_from(&frame);
     }
     Ok(rotation.transpose() * local * rotation)
 }
@@ -267,19 +255,11 @@ mod tests {
     const RADIUS: f64 = 0.538 * 0.175e-3;
 
     fn material() -> BeamMaterial {
-        BeamMaterial {
-            young_modulus: 175e9,
-            poisson_ratio: 0.2,
-        }
+        BeamMaterial { young_modulus: 175e9, poisson_ratio: 0.2 }
     }
 
     fn beam() -> Beam {
-        Beam {
-            a: 0,
-            b: 1,
-            length: LENGTH,
-            radius: RADIUS,
-        }
+        Beam { a: 0, b: 1, length: LENGTH, radius: RADIUS }
     }
 
     fn section() -> (f64, f64, f64) {
@@ -296,13 +276,9 @@ mod tests {
         let kbb = k.fixed_view::<6, 6>(6, 6).into_owned();
         let force = rotation * Vector3::new(load_local[0], load_local[1], load_local[2]);
         let moment = rotation * Vector3::new(load_local[3], load_local[4], load_local[5]);
-        let rhs = SVector::<f64, 6>::from_row_slice(&[
-            force.x, force.y, force.z, moment.x, moment.y, moment.z,
-        ]);
-        let u = kbb
-            .cholesky()
-            .expect("a clamped beam is positive definite")
-            .solve(&rhs);
+        let rhs =
+            SVector::<f64, 6>::from_row_slice(&[force.x, force.y, force.z, moment.x, moment.y, moment.z]);
+        let u = kbb.cholesky().expect("a clamped beam is positive definite").solve(&rhs);
         let t = rotation.inverse() * Vector3::new(u[0], u[1], u[2]);
         let r = rotation.inverse() * Vector3::new(u[3], u[4], u[5]);
         [t.x, t.y, t.z, r.x, r.y, r.z]
@@ -319,17 +295,11 @@ mod tests {
 
     fn close(actual: f64, expected: f64) {
         let scale = expected.abs().max(1e-300);
-        assert!(
-            (actual - expected).abs() <= 1e-9 * scale,
-            "{actual} vs {expected}"
-        );
+        assert!((actual - expected).abs() <= 1e-9 * scale, "{actual} vs {expected}");
     }
 
     fn small(actual: f64, scale: f64) {
-        assert!(
-            actual.abs() <= 1e-9 * scale,
-            "{actual} should vanish (scale {scale})"
-        );
+        assert!(actual.abs() <= 1e-9 * scale, "{actual} should vanish (scale {scale})");
     }
 
     #[test]
@@ -406,14 +376,7 @@ mod tests {
             let spin = Vector3::new(-2e-3, 1e-3, 0.5e-3);
             // Small rigid rotation about a: u(x) = ω × (x - a), θ = ω.
             let ub_rot = spin.cross(&(b - a));
-            let ua = [
-                translation.x,
-                translation.y,
-                translation.z,
-                spin.x,
-                spin.y,
-                spin.z,
-            ];
+            let ua = [translation.x, translation.y, translation.z, spin.x, spin.y, spin.z];
             let ub = [
                 translation.x + ub_rot.x,
                 translation.y + ub_rot.y,

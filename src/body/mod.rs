@@ -85,15 +85,8 @@ impl Body {
                 radius: radius_ratio * 0.5 * (radii[a as usize] + radii[b as usize]),
             })
             .collect();
-        let mut body = Self {
-            positions,
-            radii,
-            masses: Vec::new(),
-            inertias: Vec::new(),
-            beams,
-            clamped,
-            material,
-        };
+        let mut body =
+            Self { positions, radii, masses: Vec::new(), inertias: Vec::new(), beams, clamped, material };
         body.distribute_mass(total_mass);
         body
     }

@@ -10,7 +10,10 @@ use crate::error::{Error, Result};
 /// row c of G solves the normal equations M g_c = Σ (p - p̄) u_c, M = Σ (p - p̄)(p - p̄)^T.
 /// The diagonal entries are the mean normal strains of the set (a rigid rotation only adds
 /// to the antisymmetric part).
-pub fn displacement_gradient(points: &[Vector3<f64>], displacements: &[Vector3<f64>]) -> Result<Matrix3<f64>> {
+pub fn displacement_gradient(
+    points: &[Vector3<f64>],
+    displacements: &[Vector3<f64>],
+) -> Result<Matrix3<f64>> {
     if points.len() != displacements.len() || points.len() < 4 {
         return Err(Error::Solver(format!(
             "strain fit needs at least 4 points with one displacement each ({} points, {} displacements)",
@@ -29,9 +32,8 @@ pub fn displacement_gradient(points: &[Vector3<f64>], displacements: &[Vector3<f
         cross += (u - mean_u) * dp.transpose();
     }
     // G M = Σ (u - ū)(p - p̄)^T, M symmetric: G = cross M^-1.
-    let inverse = moment
-        .try_inverse()
-        .ok_or_else(|| Error::Solver("strain fit: the points are coplanar".into()))?;
+    let inverse =
+        moment.try_inverse().ok_or_else(|| Error::Solver("strain fit: the points are coplanar".into()))?;
     Ok(cross * inverse)
 }
 
@@ -56,7 +58,9 @@ impl MonotoneCubic {
             )));
         }
         if xs.windows(2).any(|w| !(w[1] > w[0])) || xs.iter().chain(ys).any(|v| !v.is_finite()) {
-            return Err(Error::Solver("interpolation abscissae must be finite and strictly increasing".into()));
+            return Err(Error::Solver(
+                "interpolation abscissae must be finite and strictly increasing".into(),
+            ));
         }
         let secants: Vec<f64> = (0..n - 1).map(|i| (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i])).collect();
         let mut slopes = vec![0.0; n];

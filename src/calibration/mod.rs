@@ -102,7 +102,10 @@ impl CalibrationSettings<'_> {
 /// Runs [`calibrate`] at each volume fraction with `base`'s other settings, in order (what
 /// regenerates `data/calibration.csv`: `calibrate_grid(&CalibrationSettings::for_table(0.0),
 /// &TABLE_VOLUME_FRACTIONS)`, then [`write_table`] of the reports' rows).
-pub fn calibrate_grid(base: &CalibrationSettings, volume_fractions: &[f64]) -> Result<Vec<CalibrationReport>> {
+pub fn calibrate_grid(
+    base: &CalibrationSettings,
+    volume_fractions: &[f64],
+) -> Result<Vec<CalibrationReport>> {
     volume_fractions
         .iter()
         .map(|&volume_fraction| calibrate(&CalibrationSettings { volume_fraction, ..base.clone() }))
@@ -228,16 +231,11 @@ fn check_settings(settings: &CalibrationSettings) -> Result<()> {
 pub fn calibrate(settings: &CalibrationSettings) -> Result<CalibrationReport> {
     check_settings(settings)?;
     let start = std::time::Instant::now();
-    let jobs: Vec<(usize, usize)> = settings
-        .sizes
-        .iter()
-        .flat_map(|&n| (0..settings.specimens_per_size).map(move |k| (n, k)))
-        .collect();
+    let jobs: Vec<(usize, usize)> =
+        settings.sizes.iter().flat_map(|&n| (0..settings.specimens_per_size).map(move |k| (n, k))).collect();
     let total = jobs.len();
-    let sweeps: Vec<SpecimenSweep> = jobs
-        .par_iter()
-        .map(|&(n, k)| run_specimen(settings, n, k, total))
-        .collect::<Result<Vec<_>>>()?;
+    let sweeps: Vec<SpecimenSweep> =
+        jobs.par_iter().map(|&(n, k)| run_specimen(settings, n, k, total)).collect::<Result<Vec<_>>>()?;
     let mean_shrink_factor = sweeps.iter().map(|s| s.shrink_factor).sum::<f64>() / sweeps.len() as f64;
     let mean_coordination = sweeps.iter().map(|s| s.coordination).sum::<f64>() / sweeps.len() as f64;
     let r = &settings.radius_ratios;

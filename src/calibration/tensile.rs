@@ -183,8 +183,7 @@ impl<'s> TensileRig<'s> {
     pub fn new(specimen: &'s Specimen, radius_ratio: f64, material: BeamMaterial) -> Result<Self> {
         check_material(radius_ratio, &material)?;
         let half = 0.5 * specimen.length;
-        let clamped: Vec<bool> =
-            specimen.positions.iter().map(|p| p.z < -half + specimen.grip).collect();
+        let clamped: Vec<bool> = specimen.positions.iter().map(|p| p.z < -half + specimen.grip).collect();
         // Static solver: masses do not enter; any positive total mass will do.
         let mut body = Body::from_bonded_spheres(
             specimen.positions.clone(),

@@ -226,9 +226,8 @@ pub fn solve_from(
         let reaction = react(candidates, &peaks, settings, hint)?;
         hint = Some(reaction.face);
         if !compliance.is_rigid() {
-            let missing: Vec<usize> = (0..n)
-                .filter(|&j| reaction.forces[j] > 0.0 && compliance.column(j).is_none())
-                .collect();
+            let missing: Vec<usize> =
+                (0..n).filter(|&j| reaction.forces[j] > 0.0 && compliance.column(j).is_none()).collect();
             if !missing.is_empty() {
                 compliance.ensure_columns(&missing)?;
             }
@@ -313,9 +312,8 @@ pub fn solve_from(
             });
         }
     }
-    let (z_min, z_max) = contacts
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.z), hi.max(c.z)));
+    let (z_min, z_max) =
+        contacts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.z), hi.max(c.z)));
     let contact_length = if contacts.is_empty() { 0.0 } else { z_max - z_min };
     Ok(Equilibrium {
         face: reaction.face,
@@ -409,11 +407,10 @@ impl<'a> ContactArc<'a> {
     pub fn new(candidates: &'a [Candidate], peaks: &'a Peaks, settings: &'a ContactSettings) -> Result<Self> {
         let (finished, cutting): (Vec<usize>, Vec<usize>) =
             (0..candidates.len()).partition(|&i| peaks.z[i] <= 0.0);
-        let deepest = finished
-            .iter()
-            .copied()
-            .reduce(|a, b| if peaks.y[b] > peaks.y[a] { b } else { a })
-            .ok_or_else(|| Error::Solver("no surface grit on the finished (A'-A) side of the window".into()))?;
+        let deepest =
+            finished.iter().copied().reduce(|a, b| if peaks.y[b] > peaks.y[a] { b } else { a }).ok_or_else(
+                || Error::Solver("no surface grit on the finished (A'-A) side of the window".into()),
+            )?;
         Ok(Self {
             candidates,
             peaks,
@@ -432,7 +429,8 @@ impl<'a> ContactArc<'a> {
     pub fn keep_reachable(&mut self, lowest_face: f64) {
         let peaks = self.peaks;
         self.finished.retain(|&i| peaks.free_y[i] > lowest_face);
-        let (reading, a_e, deepest) = (self.settings.cutting_arc, self.settings.effective_depth, self.deepest_level);
+        let (reading, a_e, deepest) =
+            (self.settings.cutting_arc, self.settings.effective_depth, self.deepest_level);
         self.cutting.retain(|&k| match reading {
             CuttingArcReading::DeepestTip => deepest - peaks.free_y[k] < a_e,
             CuttingArcReading::WorkpieceFace => lowest_face - peaks.free_y[k] < a_e,
@@ -527,7 +525,12 @@ impl<'a> ContactArc<'a> {
 
 /// The balanced reaction of the peaks `peaks`; `hint` is a face level near the answer (the
 /// previous iteration's), where the bracketing starts.
-fn react(candidates: &[Candidate], peaks: &Peaks, settings: &ContactSettings, hint: Option<f64>) -> Result<Reaction> {
+fn react(
+    candidates: &[Candidate],
+    peaks: &Peaks,
+    settings: &ContactSettings,
+    hint: Option<f64>,
+) -> Result<Reaction> {
     let n = candidates.len();
     let mut arc = ContactArc::new(candidates, peaks, settings)?;
     let mut forces = vec![0.0; n];
@@ -597,7 +600,8 @@ fn react(candidates: &[Candidate], peaks: &Peaks, settings: &ContactSettings, hi
     // The excess of the total over the load at the bracket ends, and the weights of the
     // interpolation (the excesses, halved by the Illinois rule).
     let mut excess_low = arc.evaluate(low, &mut forces, &mut penetrations) - target;
-    let (mut weight_low, mut weight_high) = (excess_low, arc.evaluate(high, &mut forces, &mut penetrations) - target);
+    let (mut weight_low, mut weight_high) =
+        (excess_low, arc.evaluate(high, &mut forces, &mut penetrations) - target);
     let (mut side, mut steps, mut checkpoint) = (0i8, 0u32, high - low);
     for _ in 0..400 {
         let mid = 0.5 * (low + high);
@@ -687,7 +691,9 @@ mod tests {
     #[test]
     fn a_single_grit_carries_the_whole_load_with_the_shaw_penetration() {
         let grit = [Candidate { peak: Vector3::new(0.0, 0.0, 0.0), depth: 0.0, sharpness: 29e-6 }];
-        let state = solve(&grit, &mut RigidWheel, &settings(0.890_171 * 0.5f64.atan().sin() / 0.49f64.atan().sin())).unwrap();
+        let state =
+            solve(&grit, &mut RigidWheel, &settings(0.890_171 * 0.5f64.atan().sin() / 0.49f64.atan().sin()))
+                .unwrap();
         assert_eq!(state.contacts.len(), 1);
         // f = 0.890171 N at mu 0.49 for 5 um; the settings use mu 0.5, force scaled alike.
         assert!((state.peak_penetration - 5e-6).abs() < 1e-10, "{}", state.peak_penetration);
@@ -764,7 +770,8 @@ mod tests {
         let mut s = settings(10.0);
         s.cutting_arc = CuttingArcReading::WorkpieceFace;
         let rigid = solve(&grits, &mut RigidWheel, &s).unwrap();
-        let alone = rigid.contacts.iter().find(|c| c.candidate == loose).expect("in contact when rigid").force;
+        let alone =
+            rigid.contacts.iter().find(|c| c.candidate == loose).expect("in contact when rigid").force;
         // 12 um per newton: its rigid-wheel force would lift it far beyond a_e = 10 um.
         let lift = 12e-6;
         assert!(alone * lift > s.effective_depth, "{alone} N");
@@ -776,7 +783,12 @@ mod tests {
         // On the band's edge: the face minus its loaded peak is a_e.
         let loaded = grits[loose].peak.y - lift * f;
         assert!(f > 0.0 && f < alone, "{f} of {alone}");
-        assert!(((state.face - loaded) / s.effective_depth - 1.0).abs() < 1e-6, "{} vs {}", state.face - loaded, s.effective_depth);
+        assert!(
+            ((state.face - loaded) / s.effective_depth - 1.0).abs() < 1e-6,
+            "{} vs {}",
+            state.face - loaded,
+            s.effective_depth
+        );
     }
 
     #[test]
@@ -787,11 +799,21 @@ mod tests {
         // 20 um per newton: 40 times the law's compliance near the tip; a plain fixed point diverges.
         let lift = 20e-6;
         let state = solve(&grits, &mut OneLooseGrit::new(grits.len(), loose, lift), &s).unwrap();
-        assert!(state.converged && state.iterations < 50, "residual {} after {} iterations", state.residual, state.iterations);
+        assert!(
+            state.converged && state.iterations < 50,
+            "residual {} after {} iterations",
+            state.residual,
+            state.iterations
+        );
         let c = state.contacts.iter().find(|c| c.candidate == loose).expect("in contact");
         let law = ShawLaw::new(s.yield_stress, s.force_ratio, s.shaw_factor);
         let delta = grits[loose].peak.y - lift * c.force - state.face;
-        assert!((law.force(delta, 29e-6) / c.force - 1.0).abs() < 1e-6, "{} vs {}", law.force(delta, 29e-6), c.force);
+        assert!(
+            (law.force(delta, 29e-6) / c.force - 1.0).abs() < 1e-6,
+            "{} vs {}",
+            law.force(delta, 29e-6),
+            c.force
+        );
     }
 
     #[test]

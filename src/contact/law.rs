@@ -9,7 +9,13 @@ use crate::parameters::{JohnsonCookState, ShawFactorReading};
 /// = 2 rho_s delta - delta^2 and phi = sin(arctan mu) as printed or cos(arctan mu)
 /// ([`ShawFactorReading`]) [N]. Zero for delta <= 0; beyond delta = rho_s the contact radius
 /// stays rho_s (the tip model no longer holds: see [`tip_overloaded`]).
-pub fn shaw_force(delta: f64, sharpness: f64, yield_stress: f64, force_ratio: f64, reading: ShawFactorReading) -> f64 {
+pub fn shaw_force(
+    delta: f64,
+    sharpness: f64,
+    yield_stress: f64,
+    force_ratio: f64,
+    reading: ShawFactorReading,
+) -> f64 {
     ShawLaw::new(yield_stress, force_ratio, reading).force(delta, sharpness)
 }
 
@@ -79,7 +85,6 @@ impl ShawLaw {
         (self.force(delta, sharpness), delta)
     }
 }
-
 
 /// Whether a penetration exceeds the spherical tip (delta > rho_s): the force is then capped
 /// and a warning is due.
@@ -170,8 +175,16 @@ mod tests {
         for (free, c) in [(5e-6, 1e-7), (8e-6, 1.1e-5), (2e-6, 1e-4), (40e-6, 1e-6), (29.5e-6, 3e-7)] {
             let (f, delta) = law.yielding_force(free, c, rho);
             // f = f_c(delta) and delta = free - c f, to rounding.
-            assert!((f - law.force(delta, rho)).abs() <= 1e-12 * f.max(1.0), "{free} {c}: {f} vs {}", law.force(delta, rho));
-            assert!((delta - (free - c * f)).abs() <= 1e-12 * free, "{free} {c}: {delta} vs {}", free - c * f);
+            assert!(
+                (f - law.force(delta, rho)).abs() <= 1e-12 * f.max(1.0),
+                "{free} {c}: {f} vs {}",
+                law.force(delta, rho)
+            );
+            assert!(
+                (delta - (free - c * f)).abs() <= 1e-12 * free,
+                "{free} {c}: {delta} vs {}",
+                free - c * f
+            );
             assert!(f > 0.0 && f < law.force(free, rho) + 1e-15);
         }
         assert_eq!(law.yielding_force(5e-6, 0.0, rho), (law.force(5e-6, rho), 5e-6));
@@ -183,7 +196,8 @@ mod tests {
         let (rho, s, mu) = (27e-6, 810e6, 0.45);
         for delta in [0.5e-6, 3e-6, 10e-6, 20e-6] {
             let h = 1e-10;
-            let numeric = (shaw_force(delta + h, rho, s, mu, SINE) - shaw_force(delta - h, rho, s, mu, SINE)) / (2.0 * h);
+            let numeric = (shaw_force(delta + h, rho, s, mu, SINE) - shaw_force(delta - h, rho, s, mu, SINE))
+                / (2.0 * h);
             let exact = ShawLaw::new(s, mu, SINE).stiffness(delta, rho);
             assert!((numeric / exact - 1.0).abs() < 1e-6, "{delta}: {numeric} vs {exact}");
         }

@@ -5,4 +5,6 @@ pub mod equilibrium;
 pub mod law;
 pub mod workpiece;
 
-pub use equilibrium::{Candidate, Compliance, ContactArc, ContactSettings, Equilibrium, GritColumn, Peaks, RigidWheel};
+pub use equilibrium::{
+    Candidate, Compliance, ContactArc, ContactSettings, Equilibrium, GritColumn, Peaks, RigidWheel,
+};

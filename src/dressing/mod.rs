@@ -258,15 +258,9 @@ pub fn dress(
         let direction = frame.radial_direction(&centre);
         let axis = Vector3::new(centre.x, frame.centre_y, 0.0);
         let peak = axis + direction * (frame.radius - depth);
-        let sharpness = (contact.sharpness_radius + contact.sharpness_std * scatter)
-            .max(0.1 * contact.sharpness_radius);
-        grits.push(Grit {
-            element: i as u32,
-            peak,
-            peak_offset: peak - centre,
-            depth,
-            sharpness,
-        });
+        let sharpness =
+            (contact.sharpness_radius + contact.sharpness_std * scatter).max(0.1 * contact.sharpness_radius);
+        grits.push(Grit { element: i as u32, peak, peak_offset: peak - centre, depth, sharpness });
     }
     Ok(DressingOutcome {
         grits,

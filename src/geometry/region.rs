@@ -50,12 +50,7 @@ impl WheelSegment {
                 format!("{} < value < {}", centre_y - radius, centre_y + radius),
             ));
         }
-        Ok(Self {
-            centre_y,
-            radius,
-            cut_plane_y,
-            width,
-        })
+        Ok(Self { centre_y, radius, cut_plane_y, width })
     }
 
     /// Area of the part of the wheel disc with y >= `y` [m^2] (circular segment,
@@ -107,9 +102,7 @@ impl Region for WheelSegment {
     fn bounding_box(&self) -> (Vector3<f64>, Vector3<f64>) {
         let offset = self.cut_plane_y - self.centre_y;
         let half_chord = if offset >= 0.0 {
-            (self.radius * self.radius - offset * offset)
-                .max(0.0)
-                .sqrt()
+            (self.radius * self.radius - offset * offset).max(0.0).sqrt()
         } else {
             self.radius
         };
@@ -196,8 +189,7 @@ mod tests {
         let mut counts = [0usize; 8];
         let mut inside = 0usize;
         for _ in 0..samples {
-            let p =
-                lo + span.component_mul(&Vector3::new(rng.random(), rng.random(), rng.random()));
+            let p = lo + span.component_mul(&Vector3::new(rng.random(), rng.random(), rng.random()));
             if region.signed_distance(&p) <= 0.0 {
                 inside += 1;
                 counts[region.sub_region(&p)] += 1;
@@ -211,11 +203,7 @@ mod tests {
     fn segment_volume_is_circular_segment_area_times_width() {
         let seg = a46_segment();
         let (mc, _) = monte_carlo(&seg, 400_000);
-        assert!(
-            (mc / seg.volume() - 1.0).abs() < 0.01,
-            "mc {mc} exact {}",
-            seg.volume()
-        );
+        assert!((mc / seg.volume() - 1.0).abs() < 0.01, "mc {mc} exact {}", seg.volume());
         // A thin segment is close to the parabolic 4/3 * half_chord * height.
         let (lo, hi) = seg.bounding_box();
         let parabolic = 4.0 / 3.0 * hi.z * (hi.y - lo.y) * seg.width;
@@ -252,9 +240,7 @@ mod tests {
         // Below the bottom point, above the cutting plane, beyond a lateral face.
         assert!((seg.signed_distance(&Vector3::new(0.0, bottom + eps, 0.0)) - eps).abs() < 1e-12);
         assert!((seg.signed_distance(&Vector3::new(0.0, -5.1e-3 - eps, 0.0)) - eps).abs() < 1e-12);
-        assert!(
-            (seg.signed_distance(&Vector3::new(1.12e-3 + eps, -1e-3, 0.0)) - eps).abs() < 1e-12
-        );
+        assert!((seg.signed_distance(&Vector3::new(1.12e-3 + eps, -1e-3, 0.0)) - eps).abs() < 1e-12);
         // Nearest face of (0, -1 mm, 0): a lateral face, 1.12 mm away.
         assert!((seg.signed_distance(&Vector3::new(0.0, -1e-3, 0.0)) + 1.12e-3).abs() < 1e-12);
         let cyl = Cylinder::new(1.0, 2.0).expect("valid cylinder");

@@ -58,10 +58,10 @@ impl CacheLocation {
         if let Some(v) = std::env::var_os(CACHE_ENV).filter(|v| !v.is_empty()) {
             return from(&v.to_string_lossy());
         }
-        let base = std::env::var_os("XDG_CACHE_HOME")
-            .filter(|v| !v.is_empty())
-            .map(PathBuf::from)
-            .or_else(|| std::env::var_os("HOME").filter(|v| !v.is_empty()).map(|h| PathBuf::from(h).join(".cache")));
+        let base =
+            std::env::var_os("XDG_CACHE_HOME").filter(|v| !v.is_empty()).map(PathBuf::from).or_else(|| {
+                std::env::var_os("HOME").filter(|v| !v.is_empty()).map(|h| PathBuf::from(h).join(".cache"))
+            });
         match base {
             Some(b) => Self::Directory(b.join("grinding-contact").join("packings")),
             None => Self::Off,
@@ -245,7 +245,11 @@ mod tests {
 
     fn sample() -> Packing {
         Packing {
-            positions: vec![Vector3::new(1e-3, -2e-3, 0.5e-3), Vector3::new(0.1, 0.2, 0.3), Vector3::new(-1.0, 0.0, 1.0)],
+            positions: vec![
+                Vector3::new(1e-3, -2e-3, 0.5e-3),
+                Vector3::new(0.1, 0.2, 0.3),
+                Vector3::new(-1.0, 0.0, 1.0),
+            ],
             radii: vec![1.5e-4, 1.6e-4, 1.7e-4],
             bonds: vec![[0, 1], [1, 2]],
             dense_volume_fraction: 0.61,

@@ -125,16 +125,9 @@ pub struct Packing {
 }
 
 fn validate(request: &SinteringRequest) -> Result<()> {
-    let GrainSizes {
-        mean_diameter: d,
-        half_range: mu,
-    } = request.sizes;
+    let GrainSizes { mean_diameter: d, half_range: mu } = request.sizes;
     if !(d.is_finite() && d > 0.0) {
-        return Err(Error::out_of_range(
-            "grain_mean_diameter_m",
-            d,
-            "0 < value < inf",
-        ));
+        return Err(Error::out_of_range("grain_mean_diameter_m", d, "0 < value < inf"));
     }
     if !(mu.is_finite() && mu >= 0.0 && mu < d) {
         return Err(Error::out_of_range(
@@ -145,26 +138,14 @@ fn validate(request: &SinteringRequest) -> Result<()> {
     }
     let vg = request.volume_fraction;
     if !(vg.is_finite() && vg > 0.0 && vg < MAX_VOLUME_FRACTION) {
-        return Err(Error::out_of_range(
-            "volume_fraction",
-            vg,
-            format!("0 < value < {MAX_VOLUME_FRACTION}"),
-        ));
+        return Err(Error::out_of_range("volume_fraction", vg, format!("0 < value < {MAX_VOLUME_FRACTION}")));
     }
     if !(request.margin.is_finite() && request.margin >= 0.0) {
-        return Err(Error::out_of_range(
-            "margin_m",
-            request.margin,
-            "0 <= value < inf",
-        ));
+        return Err(Error::out_of_range("margin_m", request.margin, "0 <= value < inf"));
     }
     let tol = request.bond_tolerance;
     if !(tol.is_finite() && (0.0..=0.2).contains(&tol)) {
-        return Err(Error::out_of_range(
-            "bond_tolerance",
-            tol,
-            "0 <= value <= 0.2",
-        ));
+        return Err(Error::out_of_range("bond_tolerance", tol, "0 <= value <= 0.2"));
     }
     let volume = request.region.volume();
     let grain = request.sizes.mean_grain_volume();
@@ -188,11 +169,7 @@ fn packing_box(request: &SinteringRequest) -> Result<(Vector3<f64>, Vector3<f64>
     }
     if let Some(period) = request.region.periodic_x() {
         if !(period.is_finite() && period > 0.0) {
-            return Err(Error::out_of_range(
-                "periodic_x_m",
-                period,
-                "0 < value < inf",
-            ));
+            return Err(Error::out_of_range("periodic_x_m", period, "0 < value < inf"));
         }
         let centre = centre_x;
         lo.x = centre - 0.5 * period;
@@ -228,28 +205,21 @@ pub fn sinter(request: &SinteringRequest) -> Result<Packing> {
     let box_volume = len.x * len.y * len.z;
     let n = (request.volume_fraction * box_volume / sizes.mean_grain_volume()).round() as usize;
     if n > u32::MAX as usize / 2 {
-        return Err(Error::out_of_range(
-            "element_count",
-            n as f64,
-            "value < 2^31",
-        ));
+        return Err(Error::out_of_range("element_count", n as f64, "value < 2^31"));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(request.seed);
     // Stratified uniform diameters (positions are independent, so their order is irrelevant).
     let lo_d = sizes.mean_diameter - sizes.half_range;
     let span_d = 2.0 * sizes.half_range;
-    let mut diameters: Vec<f64> = (0..n)
-        .map(|k| lo_d + span_d * (k as f64 + rng.random::<f64>()) / n as f64)
-        .collect();
+    let mut diameters: Vec<f64> =
+        (0..n).map(|k| lo_d + span_d * (k as f64 + rng.random::<f64>()) / n as f64).collect();
     diameters.shuffle(&mut rng);
     let box_len = [len.x / unit, len.y / unit, len.z / unit];
-    let mut positions: Vec<[f64; 3]> = (0..n)
-        .map(|_| std::array::from_fn(|k| box_len[k] * rng.random::<f64>()))
-        .collect();
+    let mut positions: Vec<[f64; 3]> =
+        (0..n).map(|_| std::array::from_fn(|k| box_len[k] * rng.random::<f64>())).collect();
     // Memory order along the space (cells of 2 mean diameters, z slowest) keeps the pair loop
     // cache-friendly; the order is deterministic.
-    let cell_key =
-        |p: &[f64; 3]| -> [u64; 3] { [p[2] as u64 / 2, p[1] as u64 / 2, p[0] as u64 / 2] };
+    let cell_key = |p: &[f64; 3]| -> [u64; 3] { [p[2] as u64 / 2, p[1] as u64 / 2, p[0] as u64 / 2] };
     positions.sort_by(|a, b| cell_key(a).cmp(&cell_key(b)).then(a[2].total_cmp(&b[2])));
     let base_radius: Vec<f64> = diameters.iter().map(|d| 0.5 * d / unit).collect();
     let mut spheres = SoftSpheres::new(positions, base_radius, box_len);
@@ -263,8 +233,7 @@ pub fn sinter(request: &SinteringRequest) -> Result<Packing> {
     let mut previous_overlap: Option<f64> = None;
     for _ in 0..MAX_CYCLES {
         // Relaxations far from the target overlap only need to get near their minimum.
-        let distance =
-            previous_overlap.map_or(f64::INFINITY, |m| (m / JAMMING_OVERLAP - 1.0).abs());
+        let distance = previous_overlap.map_or(f64::INFINITY, |m| (m / JAMMING_OVERLAP - 1.0).abs());
         let tolerance = FORCE_TOLERANCE * (10.0 * distance).clamp(1.0, QUENCH_TOLERANCE_FACTOR);
         let relaxed = spheres.relax(scale, tolerance, MAX_RELAX_STEPS);
         let m = relaxed.mean_overlap;
@@ -304,21 +273,13 @@ pub fn sinter(request: &SinteringRequest) -> Result<Packing> {
     let mut candidates = Vec::new();
     spheres.collect_pairs(scale, 1.0 + tol, 0.0, &mut candidates);
     let wrapped: Vec<[f64; 3]> = (0..n).map(|i| spheres.wrapped(i)).collect();
-    let world: Vec<Vector3<f64>> = wrapped
-        .iter()
-        .map(|u| lo + Vector3::new(u[0], u[1], u[2]) * unit)
-        .collect();
-    let keep: Vec<bool> = world
-        .iter()
-        .map(|p| request.region.signed_distance(p) <= 0.0)
-        .collect();
+    let world: Vec<Vector3<f64>> =
+        wrapped.iter().map(|u| lo + Vector3::new(u[0], u[1], u[2]) * unit).collect();
+    let keep: Vec<bool> = world.iter().map(|p| request.region.signed_distance(p) <= 0.0).collect();
     let mut order: Vec<usize> = (0..n).filter(|&i| keep[i]).collect();
     order.sort_by(|&a, &b| {
         let (p, q) = (&world[a], &world[b]);
-        p.z.total_cmp(&q.z)
-            .then(p.y.total_cmp(&q.y))
-            .then(p.x.total_cmp(&q.x))
-            .then(a.cmp(&b))
+        p.z.total_cmp(&q.z).then(p.y.total_cmp(&q.y)).then(p.x.total_cmp(&q.x)).then(a.cmp(&b))
     });
     let mut new_index = vec![u32::MAX; n];
     for (k, &i) in order.iter().enumerate() {

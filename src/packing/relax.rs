@@ -97,11 +97,7 @@ impl SoftSpheres {
     /// Centres wrapped into [0, L) per axis.
     pub fn wrapped(&self, i: usize) -> [f64; 3] {
         let p = self.pos[i];
-        [
-            wrap(p[0], self.box_len[0]),
-            wrap(p[1], self.box_len[1]),
-            wrap(p[2], self.box_len[2]),
-        ]
+        [wrap(p[0], self.box_len[0]), wrap(p[1], self.box_len[1]), wrap(p[2], self.box_len[2])]
     }
 
     /// Fills `out` with the pairs (each once, grouped by first index in increasing order) whose
@@ -127,8 +123,7 @@ impl SoftSpheres {
         self.cell_start.resize(n_cells + 1, 0);
         for i in 0..n {
             let u = self.wrapped(i);
-            let c: [usize; 3] =
-                std::array::from_fn(|k| ((u[k] / cell_size[k]) as usize).min(nc[k] - 1));
+            let c: [usize; 3] = std::array::from_fn(|k| ((u[k] / cell_size[k]) as usize).min(nc[k] - 1));
             let idx = (c[0] * nc[1] + c[1]) * nc[2] + c[2];
             self.cell_of.push(idx as u32);
             self.cell_start[idx + 1] += 1;
@@ -189,14 +184,10 @@ impl SoftSpheres {
             let pi = self.pos[i];
             let ri = self.base_radius[i];
             for &(cell, need_greater) in &cells[..n_cells_around] {
-                let (a, b) = (
-                    self.cell_start[cell] as usize,
-                    self.cell_start[cell + 1] as usize,
-                );
+                let (a, b) = (self.cell_start[cell] as usize, self.cell_start[cell + 1] as usize);
                 for &j in &self.cell_items[a..b] {
                     let pj = self.pos[j as usize];
-                    let d: [f64; 3] =
-                        std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
+                    let d: [f64; 3] = std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
                     let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                     let reach = factor * scale * (ri + self.base_radius[j as usize]) + extra;
                     // Branch-free append: write always, keep if within reach.
@@ -253,15 +244,11 @@ impl SoftSpheres {
             let ri = scale * self.base_radius[i];
             // The force on i is summed in registers: no store-load chain through memory.
             let mut fi = [0.0; 3];
-            let (a, b) = (
-                self.partner_start[i] as usize,
-                self.partner_start[i + 1] as usize,
-            );
+            let (a, b) = (self.partner_start[i] as usize, self.partner_start[i + 1] as usize);
             for &j in &self.partners[a..b] {
                 let j = j as usize;
                 let pj = self.pos[j];
-                let d: [f64; 3] =
-                    std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
+                let d: [f64; 3] = std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
                 let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                 let sum = ri + scale * self.base_radius[j];
                 // Branch-free: about half the listed pairs touch, at random, so a branch on
@@ -286,14 +273,10 @@ impl SoftSpheres {
         let (mut sum_rel, mut contacts) = (0.0, 0usize);
         for i in 0..self.pos.len() {
             let pi = self.pos[i];
-            let (a, b) = (
-                self.partner_start[i] as usize,
-                self.partner_start[i + 1] as usize,
-            );
+            let (a, b) = (self.partner_start[i] as usize, self.partner_start[i + 1] as usize);
             for &j in &self.partners[a..b] {
                 let pj = self.pos[j as usize];
-                let d: [f64; 3] =
-                    std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
+                let d: [f64; 3] = std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
                 let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
                 let sum = scale * (self.base_radius[i] + self.base_radius[j as usize]);
                 if r < sum {
@@ -302,14 +285,7 @@ impl SoftSpheres {
                 }
             }
         }
-        (
-            if contacts > 0 {
-                sum_rel / contacts as f64
-            } else {
-                0.0
-            },
-            contacts,
-        )
+        (if contacts > 0 { sum_rel / contacts as f64 } else { 0.0 }, contacts)
     }
 
     /// FIRE minimisation of the overlap energy at scale s, until the rms force is below
@@ -335,18 +311,10 @@ impl SoftSpheres {
             let converged = (f2 / n).sqrt() < force_tol;
             if converged || steps >= max_steps {
                 let (mean_overlap, contacts) = self.overlap_statistics(scale);
-                return Relaxation {
-                    converged,
-                    mean_overlap,
-                    contacts,
-                };
+                return Relaxation { converged, mean_overlap, contacts };
             }
             if power > 0.0 {
-                let mix = if f2 > 0.0 {
-                    alpha * (v2 / f2).sqrt()
-                } else {
-                    0.0
-                };
+                let mix = if f2 > 0.0 { alpha * (v2 / f2).sqrt() } else { 0.0 };
                 for (v, f) in self.vel.iter_mut().zip(&self.force) {
                     for a in 0..3 {
                         v[a] = (1.0 - alpha) * v[a] + mix * f[a];

@@ -41,11 +41,7 @@ pub fn coordination(n_elements: usize, bonds: &[[u32; 2]]) -> f64 {
 /// Eigenvalues (ascending, sum 1) of the fabric tensor mean(n (x) n) of the unit bond
 /// directions; x separations use the minimum image when `period` is given. Isotropy: each
 /// is 1/3. Zeros when there is no bond.
-pub fn fabric_eigenvalues(
-    positions: &[Vector3<f64>],
-    bonds: &[[u32; 2]],
-    period: Option<f64>,
-) -> [f64; 3] {
+pub fn fabric_eigenvalues(positions: &[Vector3<f64>], bonds: &[[u32; 2]], period: Option<f64>) -> [f64; 3] {
     let mut tensor = Matrix3::zeros();
     let mut count = 0usize;
     for &[i, j] in bonds {
@@ -123,8 +119,7 @@ impl PackingReport {
         let sub = sub_region_volume_fractions(&packing.positions, &packing.radii, region);
         let mean_sub = sub.iter().sum::<f64>() / 8.0;
         let sub_region_spread = if mean_sub > 0.0 {
-            sub.iter()
-                .fold(0.0_f64, |m, v| m.max((v / mean_sub - 1.0).abs()))
+            sub.iter().fold(0.0_f64, |m, v| m.max((v / mean_sub - 1.0).abs()))
         } else {
             0.0
         };
@@ -134,11 +129,7 @@ impl PackingReport {
             volume_fraction: volume_fraction(&packing.positions, &packing.radii, region),
             mean_diameter: mean_diameter(&packing.radii),
             coordination: coordination(packing.positions.len(), &packing.bonds),
-            fabric_eigenvalues: fabric_eigenvalues(
-                &packing.positions,
-                &packing.bonds,
-                region.periodic_x(),
-            ),
+            fabric_eigenvalues: fabric_eigenvalues(&packing.positions, &packing.bonds, region.periodic_x()),
             sub_region_volume_fractions: sub,
             sub_region_spread,
             dense_volume_fraction: packing.dense_volume_fraction,

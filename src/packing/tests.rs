@@ -87,58 +87,30 @@ fn build(request: &SinteringRequest, name: &str) -> (Packing, PackingReport) {
 /// The checks of MODEL.md Section 3 on one packing.
 fn check_acceptance(report: &PackingReport, sizes: &GrainSizes, volume_fraction: f64) {
     let vg_error = report.volume_fraction / volume_fraction - 1.0;
-    assert!(
-        vg_error.abs() < 0.01,
-        "V_g {} vs {volume_fraction}",
-        report.volume_fraction
-    );
+    assert!(vg_error.abs() < 0.01, "V_g {} vs {volume_fraction}", report.volume_fraction);
     let dg_error = report.mean_diameter / sizes.mean_diameter - 1.0;
-    assert!(
-        dg_error.abs() < 0.01,
-        "d_g {} vs {}",
-        report.mean_diameter,
-        sizes.mean_diameter
-    );
-    assert!(
-        (5.0..8.0).contains(&report.coordination),
-        "coordination {}",
-        report.coordination
-    );
+    assert!(dg_error.abs() < 0.01, "d_g {} vs {}", report.mean_diameter, sizes.mean_diameter);
+    assert!((5.0..8.0).contains(&report.coordination), "coordination {}", report.coordination);
     for e in report.fabric_eigenvalues {
-        assert!(
-            (e - 1.0 / 3.0).abs() < 0.03,
-            "fabric {:?}",
-            report.fabric_eigenvalues
-        );
+        assert!((e - 1.0 / 3.0).abs() < 0.03, "fabric {:?}", report.fabric_eigenvalues);
     }
-    assert!(
-        report.sub_region_spread < 0.03,
-        "sub-regions {:?}",
-        report.sub_region_volume_fractions
-    );
+    assert!(report.sub_region_spread < 0.03, "sub-regions {:?}", report.sub_region_volume_fractions);
     assert!((0.6..0.67).contains(&report.dense_volume_fraction));
 }
 
 fn check_seeds(first: &Packing, region: &dyn Region, wheel: &Wheel, name: &str) {
     let again = sinter(&request(region, wheel, 1)).expect("valid request");
     let same = first.positions.len() == again.positions.len()
-        && first.positions.iter().zip(&again.positions).all(|(a, b)| {
-            a.iter()
-                .zip(b.iter())
-                .all(|(x, y)| x.to_bits() == y.to_bits())
-        })
         && first
-            .radii
+            .positions
             .iter()
-            .zip(&again.radii)
-            .all(|(a, b)| a.to_bits() == b.to_bits())
+            .zip(&again.positions)
+            .all(|(a, b)| a.iter().zip(b.iter()).all(|(x, y)| x.to_bits() == y.to_bits()))
+        && first.radii.iter().zip(&again.radii).all(|(a, b)| a.to_bits() == b.to_bits())
         && first.bonds == again.bonds;
     assert!(same, "{name}: same seed gave a different packing");
     let other = sinter(&request(region, wheel, 2)).expect("valid request");
-    assert_ne!(
-        first.positions, other.positions,
-        "{name}: another seed gave the same packing"
-    );
+    assert_ne!(first.positions, other.positions, "{name}: another seed gave the same packing");
 }
 
 fn wheel_body_is_dense_homogeneous_isotropic_and_reproducible(wheel: Wheel) {
@@ -164,35 +136,23 @@ fn tensile_specimen_matches_vg_dg_and_is_homogeneous_isotropic_reproducible() {
     // About 5,000 elements: volume 5000 v_g / V_g, length = diameter.
     let volume = 5000.0 * wheel.sizes.mean_grain_volume() / wheel.volume_fraction;
     let radius = (volume / (2.0 * std::f64::consts::PI)).cbrt();
-    let region = Cylinder {
-        radius,
-        length: 2.0 * radius,
-    };
+    let region = Cylinder { radius, length: 2.0 * radius };
     let (packing, report) = build(&request(&region, &wheel, 1), "cylinder");
     check_acceptance(&report, &wheel.sizes, wheel.volume_fraction);
     check_seeds(&packing, &region, &wheel, "cylinder");
     // Bonds only between kept elements, i < j, sorted, none duplicated.
     assert!(packing.bonds.windows(2).all(|w| w[0] < w[1]));
-    assert!(packing
-        .bonds
-        .iter()
-        .all(|&[i, j]| i < j && (j as usize) < packing.positions.len()));
+    assert!(packing.bonds.iter().all(|&[i, j]| i < j && (j as usize) < packing.positions.len()));
 }
 
 #[test]
 fn bonds_never_cross_the_axial_period() {
     let wheel = a60k7v();
-    let region = WheelSegment {
-        cut_plane_y: -MM,
-        ..segment(&wheel)
-    };
+    let region = WheelSegment { cut_plane_y: -MM, ..segment(&wheel) };
     let packing = sinter(&request(&region, &wheel, 3)).expect("valid request");
     for &[i, j] in &packing.bonds {
         let dx = (packing.positions[j as usize].x - packing.positions[i as usize].x).abs();
-        assert!(
-            dx < 2.0 * wheel.sizes.mean_diameter,
-            "bond spans {dx} m in x"
-        );
+        assert!(dx < 2.0 * wheel.sizes.mean_diameter, "bond spans {dx} m in x");
     }
 }
 
@@ -205,70 +165,16 @@ fn invalid_requests_are_rejected_with_the_field_named() {
         other => panic!("expected an out-of-range error, got {other:?}"),
     };
     let base = || request(&region, &wheel, 1);
-    assert_eq!(
-        field_of(SinteringRequest {
-            volume_fraction: 0.7,
-            ..base()
-        }),
-        "volume_fraction"
-    );
-    assert_eq!(
-        field_of(SinteringRequest {
-            volume_fraction: 0.0,
-            ..base()
-        }),
-        "volume_fraction"
-    );
-    assert_eq!(
-        field_of(SinteringRequest {
-            margin: -1.0,
-            ..base()
-        }),
-        "margin_m"
-    );
-    assert_eq!(
-        field_of(SinteringRequest {
-            bond_tolerance: f64::NAN,
-            ..base()
-        }),
-        "bond_tolerance"
-    );
-    let sizes = GrainSizes {
-        mean_diameter: 1e-4,
-        half_range: 2e-4,
-    };
-    assert_eq!(
-        field_of(SinteringRequest { sizes, ..base() }),
-        "grain_half_range_m"
-    );
-    let sizes = GrainSizes {
-        mean_diameter: -1e-4,
-        half_range: 0.0,
-    };
-    assert_eq!(
-        field_of(SinteringRequest { sizes, ..base() }),
-        "grain_mean_diameter_m"
-    );
-    let tiny = Cylinder {
-        radius: 0.1 * MM,
-        length: 0.1 * MM,
-    };
-    assert_eq!(
-        field_of(SinteringRequest {
-            region: &tiny,
-            ..base()
-        }),
-        "region_volume_m3"
-    );
-    let thin = WheelSegment {
-        width: 0.5 * MM,
-        ..region
-    };
-    assert_eq!(
-        field_of(SinteringRequest {
-            region: &thin,
-            ..base()
-        }),
-        "region_size_x_m"
-    );
+    assert_eq!(field_of(SinteringRequest { volume_fraction: 0.7, ..base() }), "volume_fraction");
+    assert_eq!(field_of(SinteringRequest { volume_fraction: 0.0, ..base() }), "volume_fraction");
+    assert_eq!(field_of(SinteringRequest { margin: -1.0, ..base() }), "margin_m");
+    assert_eq!(field_of(SinteringRequest { bond_tolerance: f64::NAN, ..base() }), "bond_tolerance");
+    let sizes = GrainSizes { mean_diameter: 1e-4, half_range: 2e-4 };
+    assert_eq!(field_of(SinteringRequest { sizes, ..base() }), "grain_half_range_m");
+    let sizes = GrainSizes { mean_diameter: -1e-4, half_range: 0.0 };
+    assert_eq!(field_of(SinteringRequest { sizes, ..base() }), "grain_mean_diameter_m");
+    let tiny = Cylinder { radius: 0.1 * MM, length: 0.1 * MM };
+    assert_eq!(field_of(SinteringRequest { region: &tiny, ..base() }), "region_volume_m3");
+    let thin = WheelSegment { width: 0.5 * MM, ..region };
+    assert_eq!(field_of(SinteringRequest { region: &thin, ..base() }), "region_size_x_m");
 }

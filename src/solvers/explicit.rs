@@ -132,12 +132,7 @@ impl ExplicitSolver {
         check_positive("time_step_fraction", settings.time_step_fraction, 1.0)?;
         check_range("damping_ratio", settings.damping_ratio, 0.0, 100.0)?;
         check_positive("tolerance", settings.tolerance, 1.0)?;
-        check_range(
-            "kinetic_energy_tolerance",
-            settings.kinetic_energy_tolerance,
-            0.0,
-            1.0,
-        )?;
+        check_range("kinetic_energy_tolerance", settings.kinetic_energy_tolerance, 0.0, 1.0)?;
         if let Some(omega) = settings.fundamental_angular_frequency {
             check_positive("fundamental_angular_frequency_rad_per_s", omega, f64::MAX)?;
         }
@@ -220,11 +215,7 @@ impl ExplicitSolver {
     /// and zero velocity until balanced or `max_steps`. The time loop runs on a thread of the
     /// rayon pool, so that the beam loop of every step is shared out without a hand-over from
     /// the caller's thread (same results with any number of threads).
-    pub fn run(
-        &mut self,
-        load: &mut dyn ExternalLoad,
-        initial: Option<&[f64]>,
-    ) -> Result<ExplicitOutcome> {
+    pub fn run(&mut self, load: &mut dyn ExternalLoad, initial: Option<&[f64]>) -> Result<ExplicitOutcome> {
         rayon::scope(|_| self.run_on_this_thread(load, initial))
     }
 
@@ -237,9 +228,7 @@ impl ExplicitSolver {
         match initial {
             Some(u0) => {
                 check_dof_vector("initial_displacement_m", u0, dofs)?;
-                for ((u, &value), &w) in
-                    self.displacement.iter_mut().zip(u0).zip(&self.inverse_mass)
-                {
+                for ((u, &value), &w) in self.displacement.iter_mut().zip(u0).zip(&self.inverse_mass) {
                     *u = if w > 0.0 { value } else { 0.0 };
                 }
             }
@@ -252,9 +241,9 @@ impl ExplicitSolver {
         let ke_tolerance = settings.kinetic_energy_tolerance;
         // ζ ω₀ Δt at most 1 keeps the explicit half of the damping term from reversing v.
         let max_damping = 1.0 / half;
-        let mut damping = settings.fundamental_angular_frequency.map_or(0.0, |omega| {
-            (2.0 * settings.damping_ratio * omega).min(max_damping)
-        });
+        let mut damping = settings
+            .fundamental_angular_frequency
+            .map_or(0.0, |omega| (2.0 * settings.damping_ratio * omega).min(max_damping));
 
         load.forces(&self.displacement, &self.velocity, 0.0, &mut self.external);
         check_external(&self.external, dofs)?;
@@ -330,11 +319,7 @@ impl ExplicitSolver {
             converged,
             seconds,
             simulated_time: steps as f64 * dt,
-            bond_updates_per_second: if seconds > 0.0 {
-                bond_updates / seconds
-            } else {
-                0.0
-            },
+            bond_updates_per_second: if seconds > 0.0 { bond_updates / seconds } else { 0.0 },
         })
     }
 
@@ -342,13 +327,7 @@ impl ExplicitSolver {
     fn norms(&self) -> Norms {
         let mut n = Norms::default();
         for i in 0..self.mass.len() {
-            n.add(
-                self.mass[i],
-                self.displacement[i],
-                self.velocity[i],
-                self.internal[i],
-                self.external[i],
-            );
+            n.add(self.mass[i], self.displacement[i], self.velocity[i], self.internal[i], self.external[i]);
         }
         n
     }
@@ -403,8 +382,7 @@ impl Norms {
 
     fn balanced(&self, ke_tolerance: f64, tolerance: f64) -> bool {
         let strain = 0.5 * self.work;
-        self.residual() < tolerance
-            && (self.kinetic == 0.0 || self.kinetic <= ke_tolerance * strain)
+        self.residual() < tolerance && (self.kinetic == 0.0 || self.kinetic <= ke_tolerance * strain)
     }
 }
 

@@ -199,9 +199,7 @@ fn block(values: &[f64], offset: usize) -> &[f64; 6] {
 #[inline(always)]
 fn block_mut(values: &mut [f64], offset: usize) -> &mut [f64; 6] {
     // The slice has exactly 6 entries, so the conversion cannot fail.
-    (&mut values[offset..offset + 6])
-        .try_into()
-        .expect("6 entries")
+    (&mut values[offset..offset + 6]).try_into().expect("6 entries")
 }
 
 #[cfg(test)]
@@ -222,7 +220,11 @@ mod tests {
             for j in 0..n {
                 for k in 0..n {
                     let wobble = ((i * 7 + j * 3 + k) % 5) as f64 * 1e-5;
-                    positions.push(Vector3::new(i as f64 * 1e-3 + wobble, j as f64 * 1e-3, k as f64 * 1e-3 - wobble));
+                    positions.push(Vector3::new(
+                        i as f64 * 1e-3 + wobble,
+                        j as f64 * 1e-3,
+                        k as f64 * 1e-3 - wobble,
+                    ));
                 }
             }
         }
@@ -231,12 +233,23 @@ mod tests {
             for j in 0..n {
                 for k in 0..n {
                     let a = index(i, j, k) as u32;
-                    let mut bond = |b: usize| beams.push(Beam { a, b: b as u32, length: 1e-3, radius: 0.2e-3 });
-                    if i + 1 < n { bond(index(i + 1, j, k)); }
-                    if j + 1 < n { bond(index(i, j + 1, k)); }
-                    if k + 1 < n { bond(index(i, j, k + 1)); }
-                    if i + 1 < n && j + 1 < n { bond(index(i + 1, j + 1, k)); }
-                    if j + 1 < n && k + 1 < n { bond(index(i, j + 1, k + 1)); }
+                    let mut bond =
+                        |b: usize| beams.push(Beam { a, b: b as u32, length: 1e-3, radius: 0.2e-3 });
+                    if i + 1 < n {
+                        bond(index(i + 1, j, k));
+                    }
+                    if j + 1 < n {
+                        bond(index(i, j + 1, k));
+                    }
+                    if k + 1 < n {
+                        bond(index(i, j, k + 1));
+                    }
+                    if i + 1 < n && j + 1 < n {
+                        bond(index(i + 1, j + 1, k));
+                    }
+                    if j + 1 < n && k + 1 < n {
+                        bond(index(i, j + 1, k + 1));
+                    }
                 }
             }
         }
@@ -258,10 +271,16 @@ mod tests {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
             let mut parallel = vec![1.0; body.dofs()];
             pool.install(|| network.apply_parallel(&u, &mut parallel));
-            assert!(sequential.iter().zip(&parallel).all(|(a, b)| a.to_bits() == b.to_bits()), "{threads} threads");
+            assert!(
+                sequential.iter().zip(&parallel).all(|(a, b)| a.to_bits() == b.to_bits()),
+                "{threads} threads"
+            );
         }
         let between = network.kernels.len() - network.part_beams[PARTS];
-        assert!(between > 0 && network.part_beams.windows(2).all(|w| w[1] > w[0]), "every part and the joins have beams");
+        assert!(
+            between > 0 && network.part_beams.windows(2).all(|w| w[1] > w[0]),
+            "every part and the joins have beams"
+        );
         assert!(sequential.iter().any(|v| *v != 0.0));
     }
 }

@@ -18,8 +18,8 @@ use faer::perm::PermRef;
 use faer::sparse::linalg::amd;
 use faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
-    SymbolicCholeskyRaw, SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
+    SymmetricOrdering,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, Par, Side};
@@ -101,17 +101,12 @@ impl StaticSolver {
             }
         }
         if free == 0 {
-            return Err(Error::Solver(
-                "every element is clamped: nothing to solve".into(),
-            ));
+            return Err(Error::Solver("every element is clamped: nothing to solve".into()));
         }
         // Block sparsity: each free element couples with itself and its free neighbours.
         let mut neighbours: Vec<Vec<usize>> = (0..free).map(|j| vec![j]).collect();
         for beam in &body.beams {
-            let (ra, rb) = (
-                reduced_element[beam.a as usize],
-                reduced_element[beam.b as usize],
-            );
+            let (ra, rb) = (reduced_element[beam.a as usize], reduced_element[beam.b as usize]);
             if ra != usize::MAX && rb != usize::MAX {
                 neighbours[ra].push(rb);
                 neighbours[rb].push(ra);
@@ -163,13 +158,8 @@ impl StaticSolver {
         let assembly_seconds = start.elapsed().as_secs_f64();
 
         let start = Instant::now();
-        let pattern = SymbolicSparseColMatRef::new_checked(
-            reduced_dofs,
-            reduced_dofs,
-            &col_ptr,
-            None,
-            &row_idx,
-        );
+        let pattern =
+            SymbolicSparseColMatRef::new_checked(reduced_dofs, reduced_dofs, &col_ptr, None, &row_idx);
         let symbolic_error = |e| Error::Solver(format!("symbolic factorisation failed: {e:?}"));
         let window_dofs = window_dofs(window, &reduced_element, d)?;
         let custom = |forward: &[usize]| {
@@ -195,8 +185,9 @@ impl StaticSolver {
             // The ordering faer's SymmetricOrdering::Amd computes, then the window moved last.
             let mut forward = vec![0usize; reduced_dofs];
             let mut inverse = vec![0usize; reduced_dofs];
-            let mut buffer = MemBuffer::try_new(amd::order_maybe_unsorted_scratch::<usize>(reduced_dofs, row_idx.len()))
-                .map_err(|_| Error::Solver("out of memory for the ordering".into()))?;
+            let mut buffer =
+                MemBuffer::try_new(amd::order_maybe_unsorted_scratch::<usize>(reduced_dofs, row_idx.len()))
+                    .map_err(|_| Error::Solver("out of memory for the ordering".into()))?;
             amd::order_maybe_unsorted(
                 &mut forward,
                 &mut inverse,
@@ -225,10 +216,9 @@ impl StaticSolver {
             .map_err(|_| Error::Solver("out of memory for the Cholesky factor".into()))?;
         factor.resize(symbolic.len_val(), 0.0);
         let par = Par::Seq;
-        let mut buffer = MemBuffer::try_new(
-            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
-        )
-        .map_err(|_| Error::Solver("out of memory for the factorisation workspace".into()))?;
+        let mut buffer =
+            MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
+                .map_err(|_| Error::Solver("out of memory for the factorisation workspace".into()))?;
         symbolic
             .factorize_numeric_llt(
                 &mut factor,
@@ -239,9 +229,7 @@ impl StaticSolver {
                 MemStack::new(&mut buffer),
                 Default::default(),
             )
-            .map_err(|e| {
-                Error::Solver(format!("singular or indefinite stiffness matrix: {e:?}"))
-            })?;
+            .map_err(|e| Error::Solver(format!("singular or indefinite stiffness matrix: {e:?}")))?;
         let numeric_seconds = start.elapsed().as_secs_f64();
 
         let mut reduced_index = vec![usize::MAX; d * n];
@@ -326,8 +314,7 @@ impl StaticSolver {
     pub fn solve(&self, forces: &[f64]) -> Result<Vec<f64>> {
         let mut all = self.solve_many(&[forces])?;
         // solve_many returns one vector per right-hand side: exactly one here.
-        all.pop()
-            .ok_or_else(|| Error::Solver("internal: no solution returned".into()))
+        all.pop().ok_or_else(|| Error::Solver("internal: no solution returned".into()))
     }
 
     /// [`StaticSolver::solve`] for several load vectors at once (one blocked solve).
@@ -345,11 +332,8 @@ impl StaticSolver {
             }
         }
         let par = Par::Seq;
-        let mut buffer = MemBuffer::try_new(
-            self.symbolic
-                .solve_in_place_scratch::<f64>(forces.len(), par),
-        )
-        .map_err(|_| Error::Solver("out of memory for the solve workspace".into()))?;
+        let mut buffer = MemBuffer::try_new(self.symbolic.solve_in_place_scratch::<f64>(forces.len(), par))
+            .map_err(|_| Error::Solver("out of memory for the solve workspace".into()))?;
         LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(
             Conj::No,
             rhs.as_mut(),
@@ -388,11 +372,7 @@ impl StaticSolver {
                 f2 += forces[dof] * forces[dof];
             }
         }
-        Ok(if f2 > 0.0 {
-            (r2 / f2).sqrt()
-        } else {
-            r2.sqrt()
-        })
+        Ok(if f2 > 0.0 { (r2 / f2).sqrt() } else { r2.sqrt() })
     }
 }
 
@@ -403,7 +383,11 @@ fn window_dofs(window: &[usize], reduced_element: &[usize], d: usize) -> Result<
     let mut seen = std::collections::HashSet::new();
     for &element in window {
         let r = *reduced_element.get(element).ok_or_else(|| {
-            Error::out_of_range("window_element", element as f64, format!("0 <= value < {}", reduced_element.len()))
+            Error::out_of_range(
+                "window_element",
+                element as f64,
+                format!("0 <= value < {}", reduced_element.len()),
+            )
         })?;
         if r == usize::MAX || !seen.insert(element) {
             return Err(Error::out_of_range("window_element", element as f64, "a free element, given once"));
@@ -431,7 +415,11 @@ fn window_last(forward: &[usize], last: &[usize], n: usize) -> (Vec<usize>, Vec<
 
 /// L_22, the trailing block of the factor L over the `window` DOFs, which the ordering put
 /// last (checked).
-fn trailing_block(symbolic: &SymbolicCholesky<usize>, factor: &[f64], window: &[usize]) -> Result<DMatrix<f64>> {
+fn trailing_block(
+    symbolic: &SymbolicCholesky<usize>,
+    factor: &[f64],
+    window: &[usize],
+) -> Result<DMatrix<f64>> {
     let m = window.len();
     let mut block = DMatrix::<f64>::zeros(m, m);
     if m == 0 {
@@ -528,14 +516,8 @@ fn nested_dissection(
                 high[c] = high[c].max(positions[e][c]);
             }
         }
-        let axis = (0..3)
-            .max_by(|&i, &j| (high[i] - low[i]).total_cmp(&(high[j] - low[j])))
-            .unwrap_or(0);
-        set.sort_by(|&i, &j| {
-            positions[i][axis]
-                .total_cmp(&positions[j][axis])
-                .then(i.cmp(&j))
-        });
+        let axis = (0..3).max_by(|&i, &j| (high[i] - low[i]).total_cmp(&(high[j] - low[j]))).unwrap_or(0);
+        set.sort_by(|&i, &j| positions[i][axis].total_cmp(&positions[j][axis]).then(i.cmp(&j)));
         let mut right = set.split_off(set.len() / 2);
         let mut left = set;
         // Separator: the boundary layer of whichever half has the smaller one.
@@ -551,8 +533,7 @@ fn nested_dissection(
         let right_boundary = right.iter().filter(|e| touches(e, counter - 1)).count();
         let separator: Vec<usize>;
         if left_boundary <= right_boundary {
-            let (s, rest): (Vec<usize>, Vec<usize>) =
-                left.into_iter().partition(|e| touches(e, counter));
+            let (s, rest): (Vec<usize>, Vec<usize>) = left.into_iter().partition(|e| touches(e, counter));
             separator = s;
             left = rest;
         } else {
@@ -588,25 +569,15 @@ mod tests {
     fn chain() -> Body {
         let n = 100;
         Body {
-            positions: (0..n)
-                .map(|i| Vector3::new(0.0, 0.0, i as f64 * 1e-3))
-                .collect(),
+            positions: (0..n).map(|i| Vector3::new(0.0, 0.0, i as f64 * 1e-3)).collect(),
             radii: vec![0.5e-3; n],
             masses: vec![1e-6; n],
             inertias: vec![1e-13; n],
             beams: (0..n - 1)
-                .map(|i| Beam {
-                    a: i as u32,
-                    b: i as u32 + 1,
-                    length: 1e-3,
-                    radius: 0.2e-3,
-                })
+                .map(|i| Beam { a: i as u32, b: i as u32 + 1, length: 1e-3, radius: 0.2e-3 })
                 .collect(),
             clamped: (0..n).map(|i| i == 0).collect(),
-            material: BeamMaterial {
-                young_modulus: 1e9,
-                poisson_ratio: 0.2,
-            },
+            material: BeamMaterial { young_modulus: 1e9, poisson_ratio: 0.2 },
         }
     }
 
@@ -641,15 +612,8 @@ mod tests {
         let inertia = std::f64::consts::PI * 0.2e-3f64.powi(4) / 4.0;
         let expected = 1e-3 * length.powi(3) / (3.0 * 1e9 * inertia);
         // Condition number ~ (EA/L) / (3EI/L_tot^3) ~ 3e7, so rounding allows ~1e-8 here.
-        assert!(
-            (u[6 * tip] / expected - 1.0).abs() < 1e-7,
-            "{} vs {expected}",
-            u[6 * tip]
-        );
-        assert!(
-            u[..6].iter().all(|&v| v == 0.0),
-            "clamped DOFs stay at zero"
-        );
+        assert!((u[6 * tip] / expected - 1.0).abs() < 1e-7, "{} vs {expected}", u[6 * tip]);
+        assert!(u[..6].iter().all(|&v| v == 0.0), "clamped DOFs stay at zero");
     }
 
     /// The window compliance against full solves, on the chain (a simplicial factor).
@@ -678,7 +642,11 @@ mod tests {
                     let expected = offset_displacement(&u, *e, o);
                     for k in 0..3 {
                         let got = c[(3 * i + k, 3 * j + direction)];
-                        assert!((got - expected[k]).abs() <= 1e-9 * scale, "C[{i},{k};{j},{direction}] {got} vs {}", expected[k]);
+                        assert!(
+                            (got - expected[k]).abs() <= 1e-9 * scale,
+                            "C[{i},{k};{j},{direction}] {got} vs {}",
+                            expected[k]
+                        );
                     }
                 }
             }

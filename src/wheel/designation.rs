@@ -12,10 +12,8 @@ use crate::error::{Error, Result};
 
 /// The FEPA F macrogrit series (FEPA 42-1), coarsest first: the meshes M a designation may
 /// carry.
-pub const FEPA_F_MACROGRITS: [u32; 26] = [
-    4, 5, 6, 7, 8, 10, 12, 14, 16, 20, 22, 24, 30, 36, 40, 46, 54, 60, 70, 80, 90, 100, 120, 150,
-    180, 220,
-];
+pub const FEPA_F_MACROGRITS: [u32; 26] =
+    [4, 5, 6, 7, 8, 10, 12, 14, 16, 20, 22, 24, 30, 36, 40, 46, 54, 60, 70, 80, 90, 100, 120, 150, 180, 220];
 
 /// Softest supported grade letter (the range of the grade table of paper Fig. 12).
 pub const SOFTEST_GRADE: char = 'G';
@@ -116,11 +114,7 @@ impl Designation {
         let mesh = FEPA_F_MACROGRITS.iter().copied().find(|m| m.to_string() == mesh_text);
         let Some(mesh) = mesh else {
             let series: Vec<String> = FEPA_F_MACROGRITS.iter().map(|m| m.to_string()).collect();
-            return Err(err(
-                "mesh",
-                mesh_text,
-                format!("a FEPA F macrogrit number: {}", series.join(", ")),
-            ));
+            return Err(err("mesh", mesh_text, format!("a FEPA F macrogrit number: {}", series.join(", "))));
         };
 
         let grade_range = format!(
@@ -228,13 +222,7 @@ mod tests {
         let d = Designation::parse("A46I8V").unwrap();
         assert_eq!(
             d,
-            Designation {
-                abrasive: "A".into(),
-                mesh: 46,
-                grade: 'I',
-                structure: 8,
-                bond: Bond::Vitrified
-            }
+            Designation { abrasive: "A".into(), mesh: 46, grade: 'I', structure: 8, bond: Bond::Vitrified }
         );
         let d = Designation::parse("A60K7V").unwrap();
         assert_eq!((d.mesh, d.grade, d.structure), (60, 'K', 7));
@@ -323,8 +311,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(525);
         for _ in 0..20_000 {
             let len = rng.random_range(0..12);
-            let text: String =
-                (0..len).map(|_| alphabet[rng.random_range(0..alphabet.len())]).collect();
+            let text: String = (0..len).map(|_| alphabet[rng.random_range(0..alphabet.len())]).collect();
             if let Ok(d) = Designation::parse(&text) {
                 assert_eq!(d.to_string(), text.trim().to_ascii_uppercase());
             }

@@ -17,8 +17,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use model_description::{
-    date_time_utc, model_description_xml, variables, Causality, Value, VarType, Variable,
-    GENERATION_TOOL, MODEL_IDENTIFIER,
+    date_time_utc, model_description_xml, variables, Causality, Value, VarType, Variable, GENERATION_TOOL,
+    MODEL_IDENTIFIER,
 };
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, ZipWriter};
@@ -116,8 +116,7 @@ fn type_name(v: &Variable) -> String {
         VarType::Boolean => "Boolean".into(),
         VarType::String => "String".into(),
         VarType::Enumeration(ty) => {
-            let items: Vec<String> =
-                ty.items.iter().map(|(n, x, _)| format!("{x} = {n}")).collect();
+            let items: Vec<String> = ty.items.iter().map(|(n, x, _)| format!("{x} = {n}")).collect();
             format!("Enumeration {} ({})", ty.name, items.join(", "))
         }
     }
@@ -161,11 +160,7 @@ fn documentation(root: &Path, generation_date: &str) -> String {
          grit penetration and deflection, grits in contact, forces per grit and the pressure profile along z. \
          The step size only advances time. Units are SI; display units follow the paper (mm, um, N/mm, GPa, MPa).</p>\n",
     );
-    html.push_str(&format!(
-        "<p>Generated {} by {}.</p>\n",
-        escape(generation_date),
-        escape(GENERATION_TOOL)
-    ));
+    html.push_str(&format!("<p>Generated {} by {}.</p>\n", escape(generation_date), escape(GENERATION_TOOL)));
     html.push_str(
         "<p>The default experiment is one step of 1 s from 0 s; its tolerance is the default of the \
          <code>tolerance</code> parameter (the relative equilibrium residual). The FMU does not read \
@@ -178,11 +173,9 @@ fn documentation(root: &Path, generation_date: &str) -> String {
          <code>cuttingArc</code>) have defaults that need no setting. Hosts that do not support FMI 2.0 \
          Enumerations (libcosim / OSP) leave them at those defaults.</p>\n",
     );
-    for (title, causality) in [
-        ("Inputs", Causality::Input),
-        ("Outputs", Causality::Output),
-        ("Parameters", Causality::Parameter),
-    ] {
+    for (title, causality) in
+        [("Inputs", Causality::Input), ("Outputs", Causality::Output), ("Parameters", Causality::Parameter)]
+    {
         html.push_str(&format!(
             "<h2>{title}</h2>\n<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>unit</th><th>display unit</th>\
              <th>start</th><th>description</th><th>library field</th></tr>\n"
@@ -206,11 +199,15 @@ fn documentation(root: &Path, generation_date: &str) -> String {
     // The table scripts/validate printed from this FMU's outputs, when it ran before packing.
     match fs::read_to_string(root.join("target/validation/table.txt")) {
         Ok(table) => {
-            html.push_str("<p>The FMU's contact lengths against the paper's experiments (scripts/validate).</p>\n<pre>");
+            html.push_str(
+                "<p>The FMU's contact lengths against the paper's experiments (scripts/validate).</p>\n<pre>",
+            );
             html.push_str(&escape(&table));
             html.push_str("</pre>\n");
         }
-        Err(_) => html.push_str("<p>No validation table was generated for this build (run scripts/validate).</p>\n"),
+        Err(_) => {
+            html.push_str("<p>No validation table was generated for this build (run scripts/validate).</p>\n")
+        }
     }
     html.push_str("</body>\n</html>\n");
     html
@@ -237,7 +234,8 @@ fn package(options: &Options) -> Result<(), String> {
         fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
     // Every entry is read before the archive is written: bad input leaves no FMU behind.
-    let mut entries: Vec<(String, Vec<u8>, u32)> = vec![("modelDescription.xml".into(), xml.into_bytes(), 0o644)];
+    let mut entries: Vec<(String, Vec<u8>, u32)> =
+        vec![("modelDescription.xml".into(), xml.into_bytes(), 0o644)];
     let so = fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
     entries.push((format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), so, 0o755));
     let data = root.join("data");
@@ -273,7 +271,8 @@ fn package(options: &Options) -> Result<(), String> {
         let mut zip = ZipWriter::new(file);
         let entry = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated);
         for (name, bytes, mode) in &entries {
-            zip.start_file(name.as_str(), entry.unix_permissions(*mode)).map_err(|e| format!("{name}: {e}"))?;
+            zip.start_file(name.as_str(), entry.unix_permissions(*mode))
+                .map_err(|e| format!("{name}: {e}"))?;
             zip.write_all(bytes).map_err(|e| format!("{name}: {e}"))?;
         }
         zip.finish().map_err(|e| format!("{}: {e}", partial.display()))?;
@@ -289,11 +288,8 @@ fn package(options: &Options) -> Result<(), String> {
 
 fn main() -> ExitCode {
     const USAGE: &str = "usage: package-fmu [--out PATH] [--library PATH] [--icon PATH]";
-    let mut options = Options {
-        out: repository_root().join("target/fmu/GrindingContact.fmu"),
-        library: None,
-        icon: None,
-    };
+    let mut options =
+        Options { out: repository_root().join("target/fmu/GrindingContact.fmu"), library: None, icon: None };
     let mut args = std::env::args().skip(1);
     while let Some(flag) = args.next() {
         let slot = match flag.as_str() {

@@ -339,7 +339,11 @@ fn parent() {
     let selftest = [("selftest", 1usize)];
     let jobs: Vec<(&str, usize, usize)> = CATEGORIES
         .iter()
-        .chain(if only.as_ref().is_some_and(|o| o.iter().any(|x| x == "selftest")) { &selftest[..] } else { &[] })
+        .chain(if only.as_ref().is_some_and(|o| o.iter().any(|x| x == "selftest")) {
+            &selftest[..]
+        } else {
+            &[]
+        })
         .filter(|(c, _)| only.as_ref().is_none_or(|o| o.iter().any(|x| x == c)))
         .flat_map(|&(c, n)| (0..n).map(move |k| (c, k, n)))
         .collect();

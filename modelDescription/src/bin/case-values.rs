@@ -102,13 +102,18 @@ fn case_values(name: &str, wheels: u32) -> Result<String, String> {
             Causality::Output => {
                 let field = v.field.strip_prefix("ContactOutputs.");
                 match (v.access, field) {
-                    (Access::OutputReal(_) | Access::OutputPressure(_) | Access::OutputBoolean(_), Some(f)) => {
+                    (
+                        Access::OutputReal(_) | Access::OutputPressure(_) | Access::OutputBoolean(_),
+                        Some(f),
+                    ) => {
                         outputs.push((v.name.clone(), string(f)));
                     }
                     (Access::OutputInteger(_), Some(f)) => integer_outputs.push((v.name.clone(), string(f))),
                     // The constants (pressureZ) are no field of ContactOutputs.
                     (Access::ConstantReal(_), _) => {}
-                    (_, _) => return Err(format!("output {} maps to {}, no ContactOutputs field", v.name, v.field)),
+                    (_, _) => {
+                        return Err(format!("output {} maps to {}, no ContactOutputs field", v.name, v.field))
+                    }
                 }
             }
         }
