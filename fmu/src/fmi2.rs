@@ -1,8 +1,8 @@
 //! The C ABI: every FMI 2.0 common and Co-Simulation function, and nothing else.
 //!
-//! Each entry checks its pointers, checks the phase mask of the instance, and runs inside
-//! `catch_unwind`, so that no panic crosses the boundary (a panic puts the instance into the
-//! Error phase and is reported as fmi2Error).
+//! Each entry checks its pointers, checks the phase of the instance against the table in
+//! [`crate::phase`], and runs inside `catch_unwind`, so that no panic crosses the boundary (a
+//! panic puts the instance into the Error phase and is reported as fmi2Error).
 
 #![allow(non_camel_case_types, non_snake_case, clippy::missing_safety_doc)]
 
@@ -11,7 +11,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use model_description::Value;
 
-use crate::instance::{category, mask, status, Host, Instance, Logger, Phase, INSTANCE_TAG};
+use crate::instance::{category, status, Host, Instance, Logger, INSTANCE_TAG};
+use crate::phase::{Call, Phase};
 use crate::state::{Snapshot, SnapshotData, SNAPSHOT_TAG};
 use crate::uri::resource_directory;
 
@@ -74,16 +75,12 @@ unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
 }
 
 /// Runs `body` on the instance after the pointer and phase checks, catching panics.
-fn guarded(
-    c: fmi2Component,
-    function: &str,
-    phases: u32,
-    body: impl FnOnce(&mut Instance) -> fmi2Status,
-) -> fmi2Status {
+fn guarded(c: fmi2Component, call: Call, body: impl FnOnce(&mut Instance) -> fmi2Status) -> fmi2Status {
+    let function = call.name();
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: see `instance`.
         let Some(i) = (unsafe { instance(c) }) else { return status::ERROR };
-        if !i.allowed(function, phases) {
+        if !i.allowed(call) {
             return status::ERROR;
         }
         body(i)
@@ -175,7 +172,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    guarded(c, "fmi2SetDebugLogging", mask::ANY, |i| {
+    guarded(c, Call::SetDebugLogging, |i| {
         let list = match unsafe { slice(categories, nCategories) } {
             Ok(list) => list,
             Err(why) => {
@@ -298,31 +295,31 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTime: fmi2Real,
 ) -> fmi2Status {
     let stop = (stopTimeDefined != 0).then_some(stopTime);
-    guarded(c, "fmi2SetupExperiment", mask::INSTANTIATED, |i| i.setup_experiment(startTime, stop))
+    guarded(c, Call::SetupExperiment, |i| i.setup_experiment(startTime, stop))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    guarded(c, "fmi2EnterInitializationMode", mask::INSTANTIATED, |i| i.enter_initialization_mode())
+    guarded(c, Call::EnterInitializationMode, |i| i.enter_initialization_mode())
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    guarded(c, "fmi2ExitInitializationMode", mask::INIT, |i| i.exit_initialization_mode())
+    guarded(c, Call::ExitInitializationMode, |i| i.exit_initialization_mode())
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    guarded(c, "fmi2Terminate", mask::STEP_COMPLETE, |i| i.terminate())
+    guarded(c, Call::Terminate, |i| i.terminate())
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    guarded(c, "fmi2Reset", mask::ANY, |i| i.reset())
+    guarded(c, Call::Reset, |i| i.reset())
 }
 
 macro_rules! getter {
-    ($name:ident, $ty:ty, $wanted:literal, $convert:expr) => {
+    ($name:ident, $call:expr, $ty:ty, $wanted:literal, $convert:expr) => {
         #[no_mangle]
         pub unsafe extern "C" fn $name(
             c: fmi2Component,
@@ -330,7 +327,7 @@ macro_rules! getter {
             nvr: usize,
             value: *mut $ty,
         ) -> fmi2Status {
-            guarded(c, stringify!($name), mask::GET, |i| {
+            guarded(c, $call, |i| {
                 let (vrs, out) = match (unsafe { slice(vr, nvr) }, unsafe { slice_mut(value, nvr) }) {
                     (Ok(vrs), Ok(out)) => (vrs, out),
                     (Err(why), _) | (_, Err(why)) => {
@@ -350,25 +347,25 @@ macro_rules! getter {
     };
 }
 
-getter!(fmi2GetReal, fmi2Real, "Real", |_, v| match v {
+getter!(fmi2GetReal, Call::GetReal, fmi2Real, "Real", |_, v| match v {
     Value::Real(x) => x,
     _ => f64::NAN,
 });
-getter!(fmi2GetInteger, fmi2Integer, "Integer", |_, v| match v {
+getter!(fmi2GetInteger, Call::GetInteger, fmi2Integer, "Integer", |_, v| match v {
     Value::Integer(x) => x,
     _ => 0,
 });
-getter!(fmi2GetBoolean, fmi2Boolean, "Boolean", |_, v| match v {
+getter!(fmi2GetBoolean, Call::GetBoolean, fmi2Boolean, "Boolean", |_, v| match v {
     Value::Boolean(b) => c_int::from(b),
     _ => 0,
 });
-getter!(fmi2GetString, fmi2String, "String", |i, v| match v {
+getter!(fmi2GetString, Call::GetString, fmi2String, "String", |i, v| match v {
     Value::String(s) => i.keep_string(s),
     _ => std::ptr::null(),
 });
 
 macro_rules! setter {
-    ($name:ident, $ty:ty, $convert:expr) => {
+    ($name:ident, $call:expr, $ty:ty, $convert:expr) => {
         #[no_mangle]
         pub unsafe extern "C" fn $name(
             c: fmi2Component,
@@ -376,7 +373,7 @@ macro_rules! setter {
             nvr: usize,
             value: *const $ty,
         ) -> fmi2Status {
-            guarded(c, stringify!($name), mask::SET, |i| {
+            guarded(c, $call, |i| {
                 let (vrs, values) = match (unsafe { slice(vr, nvr) }, unsafe { slice(value, nvr) }) {
                     (Ok(vrs), Ok(values)) => (vrs, values),
                     (Err(why), _) | (_, Err(why)) => {
@@ -398,11 +395,11 @@ macro_rules! setter {
     };
 }
 
-setter!(fmi2SetReal, fmi2Real, |x| Some(Value::Real(*x)));
-setter!(fmi2SetInteger, fmi2Integer, |x| Some(Value::Integer(*x)));
-setter!(fmi2SetBoolean, fmi2Boolean, |x| Some(Value::Boolean(*x != 0)));
+setter!(fmi2SetReal, Call::SetReal, fmi2Real, |x| Some(Value::Real(*x)));
+setter!(fmi2SetInteger, Call::SetInteger, fmi2Integer, |x| Some(Value::Integer(*x)));
+setter!(fmi2SetBoolean, Call::SetBoolean, fmi2Boolean, |x| Some(Value::Boolean(*x != 0)));
 // SAFETY (in the closure): each value is NULL or a NUL-terminated string (FMI rule).
-setter!(fmi2SetString, fmi2String, |p| unsafe { string(*p) }.map(Value::String));
+setter!(fmi2SetString, Call::SetString, fmi2String, |p| unsafe { string(*p) }.map(Value::String));
 
 /// The live snapshot behind `s`, if it is one.
 ///
@@ -436,7 +433,7 @@ unsafe fn store(state: *mut fmi2FMUstate, new: Snapshot) -> bool {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    guarded(c, "fmi2GetFMUstate", mask::ANY, |i| {
+    guarded(c, Call::GetFMUstate, |i| {
         if FMUstate.is_null() {
             return i.fail("fmi2GetFMUstate: FMUstate is NULL");
         }
@@ -450,7 +447,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FM
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    guarded(c, "fmi2SetFMUstate", mask::ANY, |i| match unsafe { snapshot(FMUstate) } {
+    guarded(c, Call::SetFMUstate, |i| match unsafe { snapshot(FMUstate) } {
         Some(s) => {
             if s.data.guid != i.guid() {
                 return i.fail(&format!(
@@ -467,7 +464,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
-    guarded(c, "fmi2FreeFMUstate", mask::ANY, |i| {
+    guarded(c, Call::FreeFMUstate, |i| {
         if FMUstate.is_null() {
             return i.fail("fmi2FreeFMUstate: FMUstate is NULL");
         }
@@ -495,7 +492,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    guarded(c, "fmi2SerializedFMUstateSize", mask::ANY, |i| {
+    guarded(c, Call::SerializedFMUstateSize, |i| {
         let Some(s) = (unsafe { snapshot(FMUstate) }) else {
             return i.fail("fmi2SerializedFMUstateSize: FMUstate is NULL or not a state of this FMU");
         };
@@ -519,7 +516,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    guarded(c, "fmi2SerializeFMUstate", mask::ANY, |i| {
+    guarded(c, Call::SerializeFMUstate, |i| {
         let Some(s) = (unsafe { snapshot(FMUstate) }) else {
             return i.fail("fmi2SerializeFMUstate: FMUstate is NULL or not a state of this FMU");
         };
@@ -546,7 +543,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    guarded(c, "fmi2DeSerializeFMUstate", mask::ANY, |i| {
+    guarded(c, Call::DeSerializeFMUstate, |i| {
         let bytes = match unsafe { slice(serializedState as *const u8, size) } {
             Ok(bytes) => bytes,
             Err(why) => {
@@ -581,7 +578,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvKnown: *const fmi2Real,
     _dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
-    guarded(c, "fmi2GetDirectionalDerivative", mask::GET, |i| {
+    guarded(c, Call::GetDirectionalDerivative, |i| {
         i.fail("fmi2GetDirectionalDerivative is not provided (providesDirectionalDerivative = false)")
     })
 }
@@ -594,7 +591,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const fmi2Integer,
     _value: *const fmi2Real,
 ) -> fmi2Status {
-    guarded(c, "fmi2SetRealInputDerivatives", mask::SET, |i| {
+    guarded(c, Call::SetRealInputDerivatives, |i| {
         i.fail("fmi2SetRealInputDerivatives is not supported (canInterpolateInputs = false)")
     })
 }
@@ -607,9 +604,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
-    // FMI 2.0 allows it after initialisation only (no derivatives exist before a step).
-    let phases = mask::STEP_COMPLETE | mask::TERMINATED | mask::ERROR;
-    guarded(c, "fmi2GetRealOutputDerivatives", phases, |i| {
+    guarded(c, Call::GetRealOutputDerivatives, |i| {
         i.fail("fmi2GetRealOutputDerivatives is not supported (maxOutputDerivativeOrder = 0)")
     })
 }
@@ -621,18 +616,15 @@ pub unsafe extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
-    guarded(c, "fmi2DoStep", mask::STEP_COMPLETE, |i| {
-        i.do_step(currentCommunicationPoint, communicationStepSize)
-    })
+    guarded(c, Call::DoStep, |i| i.do_step(currentCommunicationPoint, communicationStepSize))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    // Steps never run asynchronously, so there is never a step to cancel.
-    guarded(c, "fmi2CancelStep", mask::NEVER, |_| status::ERROR)
+    // Steps never run asynchronously, so there is never a step to cancel (Call::CancelStep
+    // is legal in no phase).
+    guarded(c, Call::CancelStep, |_| status::ERROR)
 }
-
-const STATUS_PHASES: u32 = mask::STEP_COMPLETE | mask::TERMINATED | mask::ERROR;
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStatus(
@@ -640,7 +632,7 @@ pub unsafe extern "C" fn fmi2GetStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
-    guarded(c, "fmi2GetStatus", STATUS_PHASES, |i| {
+    guarded(c, Call::GetStatus, |i| {
         if value.is_null() {
             return i.fail("fmi2GetStatus: value is NULL");
         }
@@ -660,7 +652,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    guarded(c, "fmi2GetRealStatus", STATUS_PHASES, |i| {
+    guarded(c, Call::GetRealStatus, |i| {
         if value.is_null() {
             return i.fail("fmi2GetRealStatus: value is NULL");
         }
@@ -681,7 +673,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     s: fmi2StatusKind,
     _value: *mut fmi2Integer,
 ) -> fmi2Status {
-    guarded(c, "fmi2GetIntegerStatus", STATUS_PHASES, |i| {
+    guarded(c, Call::GetIntegerStatus, |i| {
         i.report(
             status::DISCARD,
             &format!("fmi2GetIntegerStatus: status kind {s} has no Integer value in FMI 2.0"),
@@ -695,7 +687,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    guarded(c, "fmi2GetBooleanStatus", STATUS_PHASES, |i| {
+    guarded(c, Call::GetBooleanStatus, |i| {
         if value.is_null() {
             return i.fail("fmi2GetBooleanStatus: value is NULL");
         }
@@ -720,7 +712,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     s: fmi2StatusKind,
     _value: *mut fmi2String,
 ) -> fmi2Status {
-    guarded(c, "fmi2GetStringStatus", STATUS_PHASES, |i| {
+    guarded(c, Call::GetStringStatus, |i| {
         i.report(
             status::DISCARD,
             &format!("fmi2GetStringStatus: status kind {s}: no asynchronous step exists"),

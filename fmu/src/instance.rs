@@ -1,8 +1,9 @@
 //! One FMU instance: the FMI 2.0 Co-Simulation state machine, logging through the host's
 //! callback, variable access through the variable table, and the calls into the library.
 //!
-//! Like the Reference FMUs, every FMI function declares the phases it may be called in (a bit
-//! mask); a call in another phase gets fmi2Error and a message and changes nothing.
+//! Like the Reference FMUs, every FMI function has the phases it may be called in (a bit mask,
+//! the one table in [`crate::phase`]); a call in another phase gets fmi2Error and a message
+//! and changes nothing.
 //!
 //! Where this differs from the letter of FMI 2.0: an fmi2Error caused by a bad value (a set
 //! outside the declared range, a step whose loads the model refuses, a failed
@@ -15,8 +16,8 @@ use std::path::PathBuf;
 use grinding_contact::model::{ContactModel, ContactOutputs};
 use grinding_contact::parameters::{Loads, ModelParameters};
 use model_description::{Access, Causality, Value, VarType, Variable, LOG_CATEGORIES};
-use serde::{Deserialize, Serialize};
 
+use crate::phase::{Call, Phase};
 use crate::state::{Snapshot, SnapshotData, SNAPSHOT_TAG};
 
 /// fmi2Status values.
@@ -35,56 +36,6 @@ pub mod status {
 
 /// The host's logger (C-variadic; called with the message as the only format string).
 pub type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
-
-/// The FMI phases of a Co-Simulation instance (FMI 2.0, Fig. 9).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Phase {
-    /// After fmi2Instantiate.
-    Instantiated,
-    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
-    InitializationMode,
-    /// Ready for fmi2DoStep.
-    StepComplete,
-    /// After fmi2Terminate.
-    Terminated,
-    /// After a panic or an inconsistency: only Get, state restore, Reset and Free remain.
-    Error,
-}
-
-/// Bits of the phase masks.
-pub mod mask {
-    /// fmi2Instantiated.
-    pub const INSTANTIATED: u32 = 1 << 0;
-    /// Initialization mode.
-    pub const INIT: u32 = 1 << 1;
-    /// Step complete.
-    pub const STEP_COMPLETE: u32 = 1 << 2;
-    /// Terminated.
-    pub const TERMINATED: u32 = 1 << 3;
-    /// Error.
-    pub const ERROR: u32 = 1 << 4;
-    /// Every phase of a live instance.
-    pub const ANY: u32 = INSTANTIATED | INIT | STEP_COMPLETE | TERMINATED | ERROR;
-    /// Phases in which variables can be read.
-    pub const GET: u32 = INIT | STEP_COMPLETE | TERMINATED | ERROR;
-    /// Phases in which variables can be set (each variable restricts further).
-    pub const SET: u32 = INSTANTIATED | INIT | STEP_COMPLETE;
-    /// A phase that never occurs (fmi2CancelStep needs a step in progress).
-    pub const NEVER: u32 = 0;
-}
-
-impl Phase {
-    /// The mask bit of the phase.
-    pub fn bit(self) -> u32 {
-        match self {
-            Phase::Instantiated => mask::INSTANTIATED,
-            Phase::InitializationMode => mask::INIT,
-            Phase::StepComplete => mask::STEP_COMPLETE,
-            Phase::Terminated => mask::TERMINATED,
-            Phase::Error => mask::ERROR,
-        }
-    }
-}
 
 /// Tag of a live instance allocation (guards against foreign pointers).
 pub const INSTANCE_TAG: u64 = 0x4743_494e_5354_414e;
@@ -258,13 +209,14 @@ impl Instance {
         status
     }
 
-    /// Checks that `function` may be called in the current phase.
-    pub fn allowed(&self, function: &str, phases: u32) -> bool {
-        if phases & self.phase.bit() != 0 {
+    /// Checks that `call` may be called in the current phase (the table in [`crate::phase`]).
+    pub fn allowed(&self, call: Call) -> bool {
+        if self.phase.allows(call) {
             return true;
         }
         self.fail(&format!(
-            "{function} must not be called in phase {:?} (illegal call sequence)",
+            "{} must not be called in phase {:?} (illegal call sequence)",
+            call.name(),
             self.phase
         ));
         false

@@ -2,8 +2,9 @@
 
 //! The FMI 2.0 Co-Simulation layer of GrindingContact (shared library `GrindingContact`).
 //!
-//! As in the Modelica Reference FMUs: [`fmi2`] is the C ABI (pointer checks, phase masks,
-//! panic guard), [`instance`] the instance life cycle, logging and variable access through
+//! As in the Modelica Reference FMUs: [`fmi2`] is the C ABI (pointer checks, phase check,
+//! panic guard), [`phase`] the phases and the one table of which call is legal in which,
+//! [`instance`] the instance life cycle, logging and variable access through
 //! the variable table of `model_description`, [`state`] the FMU state and its serialised
 //! form, [`uri`] the resource location. The layer knows no physics: it calls
 //! `ContactModel::build` and `ContactModel::solve`. No process-wide state: every datum lives
@@ -11,5 +12,6 @@
 
 pub mod fmi2;
 pub mod instance;
+pub mod phase;
 pub mod state;
 pub mod uri;

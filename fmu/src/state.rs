@@ -13,7 +13,7 @@ use grinding_contact::parameters::{Loads, ModelParameters};
 use model_description::{Access, Causality, Value, Variable};
 use serde::{Deserialize, Serialize};
 
-use crate::instance::Phase;
+use crate::phase::Phase;
 
 /// First bytes of every serialised state.
 pub const MAGIC: &[u8; 8] = b"GCFMUST\0";

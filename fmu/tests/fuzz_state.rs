@@ -17,7 +17,7 @@ use grinding_contact::model::{ContactOutputs, PRESSURE_PROFILE_POINTS};
 use grinding_contact::parameters::{Loads, ModelParameters};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use GrindingContact::instance::Phase;
+use GrindingContact::phase::Phase;
 use GrindingContact::state::{fnv1a64, SnapshotData};
 
 const GUID: &str = "{fuzz-0000}";
