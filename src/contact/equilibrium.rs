@@ -175,9 +175,9 @@ pub fn solve(
     solve_from(candidates, compliance, settings, &vec![0.0; candidates.len()])
 }
 
-/// [`solve`] with the iteration starting from the grit forces `initial` (one per candidate,
-/// >= 0), e.g. a balanced state for a nearby load: the same balanced state to the tolerance,
-/// in fewer iterations.
+/// [`solve`] with the iteration starting from the grit forces `initial` (one per candidate, at
+/// least 0), e.g. a balanced state for a nearby load: the same balanced state to the
+/// tolerance, in fewer iterations.
 pub fn solve_from(
     candidates: &[Candidate],
     compliance: &mut dyn Compliance,
