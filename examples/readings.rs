@@ -64,8 +64,8 @@ fn main() {
             errs.iter().cloned().fold(0.0, f64::max)
         );
         print!("{:<22}", "  delta_MAX um");
-        for ci in 0..cases.len() {
-            print!(" {:>12.2}", dmax[v][ci] * 1e6);
+        for d in &dmax[v] {
+            print!(" {:>12.2}", d * 1e6);
         }
         println!();
     }

@@ -300,6 +300,8 @@ pub fn solve_from(
     let displacement = peak_displacements(candidates.len(), compliance, &forces, settings.force_ratio);
     let mut contacts = Vec::new();
     let mut overloaded = false;
+    // j indexes five parallel arrays (candidates, peaks, forces, penetrations, arcs) at once.
+    #[allow(clippy::needless_range_loop)]
     for j in 0..n {
         if reaction.forces[j] > 0.0 {
             overloaded |= tip_overloaded(reaction.penetrations[j], candidates[j].sharpness);
@@ -353,6 +355,8 @@ fn peak_displacements(
             continue;
         }
         if let Some(column) = compliance.column(j) {
+            // u_i += f (c_n,i + mu c_t,i): i indexes three arrays, as the equation does.
+            #[allow(clippy::needless_range_loop)]
             for i in 0..n {
                 displacement[i] += f * (column.normal[i] + force_ratio * column.tangential[i]);
             }
