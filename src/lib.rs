@@ -11,6 +11,10 @@
 //! cases), [`report`] and [`baselines`] (the validation table). SI units throughout;
 //! conversions live in [`units`].
 
+// `!(x > 0.0)` is this crate's check that refuses NaN along with the non-positive values
+// (`x <= 0.0` would let NaN through); clippy would rewrite it with partial_cmp, less clearly.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod baselines;
 pub mod body;
 pub mod calibration;
