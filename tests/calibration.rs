@@ -66,6 +66,8 @@ fn calibrated_tensile_test(
 
 #[test]
 fn calibrated_specimen_reproduces_young_modulus_and_poisson_ratio_of_a46i8v() {
+    // The seed spells the wheel (A46I8V), hence its grouping.
+    #[allow(clippy::unusual_byte_groupings)]
     let (e, nu) = calibrated_tensile_test(0.48, 32e9, 0.2, 0.330e-3, 0.049e-3, 0xA46_18);
     assert!((e / 32e9 - 1.0).abs() < 0.03, "E = {} GPa, target 32 GPa +- 3%", e / 1e9);
     assert!((nu - 0.2).abs() < 0.02, "nu = {nu}, target 0.2 +- 0.02");
@@ -73,6 +75,8 @@ fn calibrated_specimen_reproduces_young_modulus_and_poisson_ratio_of_a46i8v() {
 
 #[test]
 fn calibrated_specimen_reproduces_young_modulus_and_poisson_ratio_of_a60k7v() {
+    // The seed spells the wheel (A60K7V), hence its grouping.
+    #[allow(clippy::unusual_byte_groupings)]
     let (e, nu) = calibrated_tensile_test(0.50, 43e9, 0.2, 0.253e-3, 0.032e-3, 0xA60_27);
     assert!((e / 43e9 - 1.0).abs() < 0.03, "E = {} GPa, target 43 GPa +- 3%", e / 1e9);
     assert!((nu - 0.2).abs() < 0.02, "nu = {nu}, target 0.2 +- 0.02");
