@@ -47,10 +47,10 @@ pub fn run(fmu: &Fmu, rec: &mut Recorder) {
     let step = Phase::StepComplete;
     let lc = vr("lc");
 
-    // Value references that do not exist (inputs 1..3, outputs 10..26, 101..120, 201..220,
+    // Value references that do not exist (inputs 1..3, outputs 10..27, 101..120, 201..220,
     // parameters 1000..1070 with gaps).
     let unknown =
-        [0u32, 4, 9, 27, 100, 121, 200, 221, 999, 1005, 1071, 65_535, i32::MAX as u32 + 1, u32::MAX];
+        [0u32, 4, 9, 28, 100, 121, 200, 221, 999, 1005, 1071, 65_535, i32::MAX as u32 + 1, u32::MAX];
     for r in unknown {
         run_case(
             rec,
