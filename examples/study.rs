@@ -72,7 +72,7 @@ fn main() {
             let inputs = |case| {
                 let (mut p, loads) = validation::parameters_for_case(case).unwrap();
                 match width {
-                    Some(g) if g == 0.0 => p.geometry.slice_width = Some(validation::wheel_record(&wheel).unwrap().model_width),
+                    Some(0.0) => p.geometry.slice_width = Some(validation::wheel_record(&wheel).unwrap().model_width),
                     Some(grains) => {
                         let d_g = WheelProperties::from_parameters(&p.wheel).unwrap().mean_grain_diameter;
                         p.geometry.slice_width = Some(grains * d_g);
@@ -119,7 +119,7 @@ fn main() {
                                     let reading = format!(
                                         "\"width\":\"{}\",\"rule\":\"{:?}\",\"factor\":\"{:?}\",\"depth\":\"{:?}\",\"band\":\"{:?}\"",
                                         match width {
-                                            Some(g) if g == 0.0 => "data".to_string(),
+                                            Some(0.0) => "data".to_string(),
                                             Some(g) => format!("{g} d_g"),
                                             None => "default".to_string(),
                                         },

@@ -80,7 +80,7 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
     let start = Instant::now();
     let mut wheel = WheelModel::build(&parameters, parameters.packing.seed).map_err(err)?;
     let build_s = start.elapsed().as_secs_f64();
-    let stats = wheel.solver_statistics().clone();
+    let stats = *wheel.solver_statistics();
     let peak_rss_mib = peak_rss_mib();
 
     let start = Instant::now();

@@ -21,7 +21,7 @@ pub fn write_body(path: &Path, body: &Body, displacement: Option<&[f64]>) -> Res
         vertices.extend([2u64, beam.a as u64, beam.b as u64]);
     }
     let mut types = vec![CellType::Vertex; n];
-    types.extend(std::iter::repeat(CellType::Line).take(body.beams.len()));
+    types.extend(std::iter::repeat_n(CellType::Line, body.beams.len()));
     let radius_um: Vec<f64> = body.radii.iter().map(|r| r * 1e6).collect();
     let clamped: Vec<f64> = body.clamped.iter().map(|&c| if c { 1.0 } else { 0.0 }).collect();
     let mut point_data = vec![

@@ -71,7 +71,7 @@ fn seeds() -> Vec<Vec<u8>> {
 }
 
 /// Repairs the envelope around whatever payload the bytes hold now.
-fn reseal(bytes: &mut Vec<u8>) {
+fn reseal(bytes: &mut [u8]) {
     if bytes.len() < HEADER + TRAILER {
         return;
     }

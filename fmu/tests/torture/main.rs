@@ -293,7 +293,7 @@ fn run_job(category: &str, shard: usize, shards: usize, dir: &Path, tally: &Mute
                     ));
                 }
             } else if let Some(key) = v.get("figure").and_then(Value::as_str) {
-                t.figures.insert(format!("{key}"), v["value"].clone());
+                t.figures.insert(key.to_string(), v["value"].clone());
             } else if v.get("finished").is_some() {
                 finished = true;
             }
