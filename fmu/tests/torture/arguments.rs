@@ -38,6 +38,10 @@ fn run_case(
     });
 }
 
+/// A case on FMU states: its name, the statuses allowed, the message fragments expected and
+/// the call.
+type StateCase<'a> = (&'a str, &'static [Status], &'a [&'a str], Box<dyn Fn(&Instance) -> Status + 'a>);
+
 fn strs(v: &[&str]) -> Vec<String> {
     v.iter().map(|s| s.to_string()).collect()
 }
@@ -337,7 +341,7 @@ pub fn run(fmu: &Fmu, rec: &mut Recorder) {
     let foreign = Box::into_raw(Box::new([0x5a5a_5a5a_5a5a_5a5au64; 32])) as State;
     let st = s.step_state;
     let bytes = s.bytes.clone();
-    let state_cases: Vec<(&str, &'static [Status], &[&str], Box<dyn Fn(&Instance) -> Status>)> = vec![
+    let state_cases: Vec<StateCase> = vec![
         (
             "fmi2GetFMUstate FMUstate NULL",
             &[ERROR],
