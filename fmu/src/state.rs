@@ -23,11 +23,11 @@ const HEADER: usize = 8 + 4 + 8;
 const TRAILER: usize = 8;
 
 /// Tag that marks a live snapshot allocation (guards against foreign pointers).
-pub const SNAPSHOT_TAG: u64 = 0x4743_534e_4150_5348;
+pub(crate) const SNAPSHOT_TAG: u64 = 0x4743_534e_4150_5348;
 
 /// One saved FMU state.
 #[derive(Debug, Clone)]
-pub struct Snapshot {
+pub(crate) struct Snapshot {
     /// [`SNAPSHOT_TAG`] while the allocation is live.
     pub tag: u64,
     /// What is serialised.
