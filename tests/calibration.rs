@@ -50,10 +50,7 @@ fn calibrated_tensile_test(
         ..SpecimenSettings::default()
     })
     .expect("specimen sinters");
-    let material = BeamMaterial {
-        young_modulus: calibration.modulus_ratio * young_modulus,
-        poisson_ratio,
-    };
+    let material = BeamMaterial { young_modulus: calibration.modulus_ratio * young_modulus, poisson_ratio };
     let result = tensile_test(&specimen, calibration.radius_ratio, material).expect("tensile test solves");
     eprintln!(
         "V_g {volume_fraction}: r_mu {:.4}, E_mu/E_s {:.4}, {} elements: E {:.3} GPa (target {:.1}), nu {:.4}",
@@ -69,6 +66,8 @@ fn calibrated_tensile_test(
 
 #[test]
 fn calibrated_specimen_reproduces_young_modulus_and_poisson_ratio_of_a46i8v() {
+    // The seed spells the wheel (A46I8V), hence its grouping.
+    #[allow(clippy::unusual_byte_groupings)]
     let (e, nu) = calibrated_tensile_test(0.48, 32e9, 0.2, 0.330e-3, 0.049e-3, 0xA46_18);
     assert!((e / 32e9 - 1.0).abs() < 0.03, "E = {} GPa, target 32 GPa +- 3%", e / 1e9);
     assert!((nu - 0.2).abs() < 0.02, "nu = {nu}, target 0.2 +- 0.02");
@@ -76,6 +75,8 @@ fn calibrated_specimen_reproduces_young_modulus_and_poisson_ratio_of_a46i8v() {
 
 #[test]
 fn calibrated_specimen_reproduces_young_modulus_and_poisson_ratio_of_a60k7v() {
+    // The seed spells the wheel (A60K7V), hence its grouping.
+    #[allow(clippy::unusual_byte_groupings)]
     let (e, nu) = calibrated_tensile_test(0.50, 43e9, 0.2, 0.253e-3, 0.032e-3, 0xA60_27);
     assert!((e / 43e9 - 1.0).abs() < 0.03, "E = {} GPa, target 43 GPa +- 3%", e / 1e9);
     assert!((nu - 0.2).abs() < 0.02, "nu = {nu}, target 0.2 +- 0.02");
@@ -96,7 +97,9 @@ fn shipped_table_covers_the_grid_and_lookup_is_exact_at_grid_points() {
 
 #[test]
 fn lookup_outside_the_table_is_an_out_of_range_error_naming_the_field() {
-    for (vg, nu, field) in [(0.30, 0.2, "volume_fraction"), (0.60, 0.2, "volume_fraction"), (0.48, 0.4, "poisson_ratio")] {
+    for (vg, nu, field) in
+        [(0.30, 0.2, "volume_fraction"), (0.60, 0.2, "volume_fraction"), (0.48, 0.4, "poisson_ratio")]
+    {
         match lookup(vg, nu) {
             Err(Error::OutOfRange { field: f, allowed, .. }) => {
                 assert_eq!(f, field);

@@ -5,8 +5,8 @@ use std::path::Path;
 
 use grinding_contact::body::{Body, DOFS_PER_ELEMENT};
 use vtkio::model::{
-    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, ElementType, IOBuffer, UnstructuredGridPiece, Version,
-    VertexNumbers, Vtk,
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, ElementType, IOBuffer, UnstructuredGridPiece,
+    Version, VertexNumbers, Vtk,
 };
 
 /// Writes `body` (and, if given, its displacement field, 6 per element) to `path`.
@@ -21,7 +21,7 @@ pub fn write_body(path: &Path, body: &Body, displacement: Option<&[f64]>) -> Res
         vertices.extend([2u64, beam.a as u64, beam.b as u64]);
     }
     let mut types = vec![CellType::Vertex; n];
-    types.extend(std::iter::repeat(CellType::Line).take(body.beams.len()));
+    types.extend(std::iter::repeat_n(CellType::Line, body.beams.len()));
     let radius_um: Vec<f64> = body.radii.iter().map(|r| r * 1e6).collect();
     let clamped: Vec<f64> = body.clamped.iter().map(|&c| if c { 1.0 } else { 0.0 }).collect();
     let mut point_data = vec![
@@ -48,7 +48,13 @@ pub fn write_body(path: &Path, body: &Body, displacement: Option<&[f64]>) -> Res
         file_path: None,
         data: DataSet::inline(UnstructuredGridPiece {
             points: IOBuffer::F64(points),
-            cells: Cells { cell_verts: VertexNumbers::Legacy { num_cells: (n + body.beams.len()) as u32, vertices: vertices.iter().map(|&v| v as u32).collect() }, types },
+            cells: Cells {
+                cell_verts: VertexNumbers::Legacy {
+                    num_cells: (n + body.beams.len()) as u32,
+                    vertices: vertices.iter().map(|&v| v as u32).collect(),
+                },
+                types,
+            },
             data: Attributes { point: point_data, cell: Vec::new() },
         }),
     };

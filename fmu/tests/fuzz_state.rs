@@ -17,7 +17,7 @@ use grinding_contact::model::{ContactOutputs, PRESSURE_PROFILE_POINTS};
 use grinding_contact::parameters::{Loads, ModelParameters};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use GrindingContact::instance::Phase;
+use GrindingContact::phase::Phase;
 use GrindingContact::state::{fnv1a64, SnapshotData};
 
 const GUID: &str = "{fuzz-0000}";
@@ -71,7 +71,7 @@ fn seeds() -> Vec<Vec<u8>> {
 }
 
 /// Repairs the envelope around whatever payload the bytes hold now.
-fn reseal(bytes: &mut Vec<u8>) {
+fn reseal(bytes: &mut [u8]) {
     if bytes.len() < HEADER + TRAILER {
         return;
     }

@@ -38,6 +38,10 @@ fn run_case(
     });
 }
 
+/// A case on FMU states: its name, the statuses allowed, the message fragments expected and
+/// the call.
+type StateCase<'a> = (&'a str, &'static [Status], &'a [&'a str], Box<dyn Fn(&Instance) -> Status + 'a>);
+
 fn strs(v: &[&str]) -> Vec<String> {
     v.iter().map(|s| s.to_string()).collect()
 }
@@ -47,10 +51,10 @@ pub fn run(fmu: &Fmu, rec: &mut Recorder) {
     let step = Phase::StepComplete;
     let lc = vr("lc");
 
-    // Value references that do not exist (inputs 1..3, outputs 10..26, 101..120, 201..220,
+    // Value references that do not exist (inputs 1..3, outputs 10..27, 101..120, 201..220,
     // parameters 1000..1070 with gaps).
     let unknown =
-        [0u32, 4, 9, 27, 100, 121, 200, 221, 999, 1005, 1071, 65_535, i32::MAX as u32 + 1, u32::MAX];
+        [0u32, 4, 9, 28, 100, 121, 200, 221, 999, 1005, 1071, 65_535, i32::MAX as u32 + 1, u32::MAX];
     for r in unknown {
         run_case(
             rec,
@@ -337,7 +341,7 @@ pub fn run(fmu: &Fmu, rec: &mut Recorder) {
     let foreign = Box::into_raw(Box::new([0x5a5a_5a5a_5a5a_5a5au64; 32])) as State;
     let st = s.step_state;
     let bytes = s.bytes.clone();
-    let state_cases: Vec<(&str, &'static [Status], &[&str], Box<dyn Fn(&Instance) -> Status>)> = vec![
+    let state_cases: Vec<StateCase> = vec![
         (
             "fmi2GetFMUstate FMUstate NULL",
             &[ERROR],

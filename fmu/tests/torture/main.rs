@@ -293,7 +293,7 @@ fn run_job(category: &str, shard: usize, shards: usize, dir: &Path, tally: &Mute
                     ));
                 }
             } else if let Some(key) = v.get("figure").and_then(Value::as_str) {
-                t.figures.insert(format!("{key}"), v["value"].clone());
+                t.figures.insert(key.to_string(), v["value"].clone());
             } else if v.get("finished").is_some() {
                 finished = true;
             }
@@ -339,7 +339,11 @@ fn parent() {
     let selftest = [("selftest", 1usize)];
     let jobs: Vec<(&str, usize, usize)> = CATEGORIES
         .iter()
-        .chain(if only.as_ref().is_some_and(|o| o.iter().any(|x| x == "selftest")) { &selftest[..] } else { &[] })
+        .chain(if only.as_ref().is_some_and(|o| o.iter().any(|x| x == "selftest")) {
+            &selftest[..]
+        } else {
+            &[]
+        })
         .filter(|(c, _)| only.as_ref().is_none_or(|o| o.iter().any(|x| x == c)))
         .flat_map(|&(c, n)| (0..n).map(move |k| (c, k, n)))
         .collect();
