@@ -99,7 +99,7 @@ pub struct PackingParameters {
     pub bond_tolerance: f64,
     /// Where packings are cached on disk (`packing::cache`): empty for the default
     /// (`$GRINDING_CONTACT_CACHE`, else `$XDG_CACHE_HOME/grinding-contact/packings`, else
-    /// `~/.cache/grinding-contact/packings`), `off` for none, or a directory. It changes how
+    /// `~/.cache/grinding-contact/packings`), `off` for none, or an absolute directory. It changes how
     /// fast a wheel is built, never the wheel. Default empty.
     #[serde(default)]
     pub cache: String,

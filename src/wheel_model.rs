@@ -11,8 +11,8 @@ use crate::calibration;
 use crate::contact::equilibrium::{
     self, Candidate, Compliance, ContactArc, ContactSettings, Equilibrium, GritColumn, GritContact,
 };
-use crate::contact::workpiece::{LoadedGrit, WorkpieceLoad};
 use crate::contact::law;
+use crate::contact::workpiece::{LoadedGrit, WorkpieceLoad};
 use crate::dressing::{self, DressingOutcome, WheelFrame};
 use crate::error::{check_positive, check_range, Error, Result};
 use crate::geometry::WheelSegment;
@@ -114,7 +114,10 @@ impl Slice {
             return Err(Error::out_of_range(
                 "slice_height_m",
                 height,
-                format!("a height whose chord is longer than {} m", 2.0 * (WINDOW_HALF_LENGTH + 2.0 * WINDOW_GUARD)),
+                format!(
+                    "a height whose chord is longer than {} m",
+                    2.0 * (WINDOW_HALF_LENGTH + 2.0 * WINDOW_GUARD)
+                ),
             ));
         }
         Ok(slice)
@@ -134,7 +137,12 @@ impl Slice {
 
     /// The dressed segment as a packing region of radius `radius + extra`.
     pub fn region(&self, extra: f64) -> WheelSegment {
-        WheelSegment { centre_y: -self.radius, radius: self.radius + extra, cut_plane_y: -self.height, width: self.width }
+        WheelSegment {
+            centre_y: -self.radius,
+            radius: self.radius + extra,
+            cut_plane_y: -self.height,
+            width: self.width,
+        }
     }
 
     /// The dressed wheel's frame.
@@ -199,7 +207,11 @@ pub struct PackedWheel {
     /// Whether the packing was read from the cache.
     pub from_cache: bool,
     /// The parameters the packing was made from.
-    inputs: (crate::parameters::WheelParameters, crate::parameters::GeometryParameters, crate::parameters::PackingParameters),
+    inputs: (
+        crate::parameters::WheelParameters,
+        crate::parameters::GeometryParameters,
+        crate::parameters::PackingParameters,
+    ),
 }
 
 impl PackedWheel {
@@ -224,7 +236,7 @@ impl PackedWheel {
             seed,
         };
         // The cache gives the packing that sintering would give, bit for bit, or nothing.
-        let cache = match packing::cache::CacheLocation::resolve(&pack.cache) {
+        let cache = match packing::cache::CacheLocation::resolve(&pack.cache)? {
             packing::cache::CacheLocation::Directory(d) => Some((d, packing::cache::key(&region, &request))),
             packing::cache::CacheLocation::Off => None,
         };
@@ -303,7 +315,8 @@ impl DressedWheel {
         let clamped = packed.positions.iter().zip(&packed.radii).map(|(p, r)| p.y - r < cut_plane).collect();
         let n_packed = packed.positions.len();
         let dressed_region = slice.region(0.0);
-        let report = body_report(parameters, &properties, packed, &dressed_region, seed, n_packed, &beams, build_s);
+        let report =
+            body_report(parameters, &properties, packed, &dressed_region, seed, n_packed, &beams, build_s);
         let mut body = Body::from_bonded_spheres(
             packed.positions.clone(),
             packed.radii.clone(),
@@ -324,7 +337,12 @@ impl DressedWheel {
             seed,
         )?;
         body.distribute_mass(properties.density * slice.volume());
-        let times = BuildTimes { pack_s: build_s, lookup_s, dress_s: start.elapsed().as_secs_f64(), ..BuildTimes::default() };
+        let times = BuildTimes {
+            pack_s: build_s,
+            lookup_s,
+            dress_s: start.elapsed().as_secs_f64(),
+            ..BuildTimes::default()
+        };
         Ok(Self { properties, slice, body, dressing, report, times })
     }
 }
@@ -372,7 +390,8 @@ impl WheelModel {
     /// seed): calibrates, dresses, factors and spins it.
     pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
         let seed = packed.seed;
-        let DressedWheel { properties, slice, body, dressing, report, mut times } = DressedWheel::from_packing(parameters, packed)?;
+        let DressedWheel { properties, slice, body, dressing, report, mut times } =
+            DressedWheel::from_packing(parameters, packed)?;
 
         let mut window: Vec<usize> = (0..dressing.grits.len())
             .filter(|&g| dressing.grits[g].peak.z.abs() <= WINDOW_HALF_LENGTH)
@@ -392,7 +411,8 @@ impl WheelModel {
         times.factor_s = start.elapsed().as_secs_f64();
 
         // Spun state (Eq. 23): f = m omega^2 r, radial from the wheel axis.
-        let v_s = check_positive("cutting_speed_m_per_s", parameters.process.cutting_speed, MAX_CUTTING_SPEED)?;
+        let v_s =
+            check_positive("cutting_speed_m_per_s", parameters.process.cutting_speed, MAX_CUTTING_SPEED)?;
         let omega = law::wheel_angular_speed(v_s, 2.0 * slice.radius);
         let mut centrifugal = vec![0.0; body.dofs()];
         for (i, (p, m)) in body.positions.iter().zip(&body.masses).enumerate() {
@@ -456,7 +476,13 @@ impl WheelModel {
         let a_e = effective_depth(parameters, loads)?;
         let chip = match p.max_uncut_chip_thickness {
             Some(h) => check_range("max_uncut_chip_thickness_m", h, 0.0, 1e-4)?,
-            None => law::max_uncut_chip_thickness(p.grit_spacing, p.work_speed, p.cutting_speed, a_e, 2.0 * self.slice.radius),
+            None => law::max_uncut_chip_thickness(
+                p.grit_spacing,
+                p.work_speed,
+                p.cutting_speed,
+                a_e,
+                2.0 * self.slice.radius,
+            ),
         };
         Ok(ContactSettings {
             normal_force: loads.normal_force * self.slice.width,
@@ -499,7 +525,11 @@ impl WheelModel {
     /// The balanced state of this wheel under `loads` by damped explicit time stepping (the
     /// paper's way), from the spun state with the workpiece almost touching. The contact
     /// stiffness is taken from the static solver.
-    pub fn solve_explicit(&mut self, parameters: &ModelParameters, loads: &Loads) -> Result<(WheelResult, ExplicitOutcome)> {
+    pub fn solve_explicit(
+        &mut self,
+        parameters: &ModelParameters,
+        loads: &Loads,
+    ) -> Result<(WheelResult, ExplicitOutcome)> {
         let settings = self.contact_settings(parameters, loads)?;
         let solver_parameters = &parameters.solver;
         let mut explicit = ExplicitSolver::new(
@@ -540,7 +570,8 @@ impl WheelModel {
         let outcome = explicit.run(&mut load, Some(&self.spin))?;
         let (forces, penetrations, peaks) = load.reactions();
         let relative: Vec<f64> = outcome.displacement.iter().zip(&self.spin).map(|(u, s)| u - s).collect();
-        let displacement: Vec<Vector3<f64>> = grits.iter().map(|g| offset_displacement(&relative, g.element, &g.offset)).collect();
+        let displacement: Vec<Vector3<f64>> =
+            grits.iter().map(|g| offset_displacement(&relative, g.element, &g.offset)).collect();
         let mut contacts = Vec::new();
         let mut overloaded = false;
         for k in 0..grits.len() {
@@ -555,9 +586,13 @@ impl WheelModel {
                 });
             }
         }
-        let (lo, hi) = contacts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.z), hi.max(c.z)));
+        let (lo, hi) = contacts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.z), hi.max(c.z)));
         let deepest = ContactArc::new(&self.candidates, peaks, &settings)?.deepest_level();
-        let residual = outcome.residual.max((load.carried - settings.normal_force).abs() / settings.normal_force.max(f64::MIN_POSITIVE));
+        let residual = outcome
+            .residual
+            .max((load.carried - settings.normal_force).abs() / settings.normal_force.max(f64::MIN_POSITIVE));
         let state = Equilibrium {
             face: load.face,
             contact_length: if contacts.is_empty() { 0.0 } else { hi - lo },
@@ -658,9 +693,7 @@ pub fn effective_depth(parameters: &ModelParameters, loads: &Loads) -> Result<f6
         return Err(Error::OutOfRange {
             field: "set_depth_m",
             value: format!("{}", loads.set_depth),
-            allowed: format!(
-                "a depth that leaves a_e = a - F_n'/k_m > 0 under the load (a_e = {a_e} m)"
-            ),
+            allowed: format!("a depth that leaves a_e = a - F_n'/k_m > 0 under the load (a_e = {a_e} m)"),
         });
     }
     Ok(a_e.max(0.0))
@@ -690,17 +723,26 @@ pub fn check_loads(loads: &Loads) -> Result<()> {
     Ok(())
 }
 
-
 /// The compliance columns of the window grits: for grit j, the displacement of every window
 /// peak under a unit normal force (-y) and under a unit tangential force (-z) at peak j, from
 /// the window compliance of the factor (one dense triangular solve for all of them).
-fn window_columns(solver: &StaticSolver, grits: &[dressing::Grit], window: &[usize]) -> Result<Vec<GritColumn>> {
+fn window_columns(
+    solver: &StaticSolver,
+    grits: &[dressing::Grit],
+    window: &[usize],
+) -> Result<Vec<GritColumn>> {
     let points: Vec<(usize, Vector3<f64>)> =
         window.iter().map(|&g| (grits[g].element as usize, grits[g].peak_offset)).collect();
     let c = solver.window_compliance(&points)?;
     let response = |j: usize, direction: usize| -> Vec<Vector3<f64>> {
         (0..window.len())
-            .map(|i| -Vector3::new(c[(3 * i, 3 * j + direction)], c[(3 * i + 1, 3 * j + direction)], c[(3 * i + 2, 3 * j + direction)]))
+            .map(|i| {
+                -Vector3::new(
+                    c[(3 * i, 3 * j + direction)],
+                    c[(3 * i + 1, 3 * j + direction)],
+                    c[(3 * i + 2, 3 * j + direction)],
+                )
+            })
             .collect()
     };
     Ok((0..window.len()).map(|j| GritColumn { normal: response(j, 1), tangential: response(j, 2) }).collect())
@@ -733,8 +775,9 @@ fn body_report(
     build_s: f64,
 ) -> BodyReport {
     use crate::geometry::Region;
-    let inside: Vec<usize> =
-        (0..packed.positions.len()).filter(|&i| dressed.signed_distance(&packed.positions[i]) <= 0.0).collect();
+    let inside: Vec<usize> = (0..packed.positions.len())
+        .filter(|&i| dressed.signed_distance(&packed.positions[i]) <= 0.0)
+        .collect();
     let radii: Vec<f64> = inside.iter().map(|&i| packed.radii[i]).collect();
     let positions: Vec<Vector3<f64>> = inside.iter().map(|&i| packed.positions[i]).collect();
     let sub = packing::sub_region_volume_fractions(&positions, &radii, dressed);

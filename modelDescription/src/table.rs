@@ -2,11 +2,10 @@
 //! reaches it through a getter/setter pair; its start value is the getter applied to the
 //! library default.
 
-use grinding_contact::model::{
-    pressure_profile_positions, ContactOutputs, PRESSURE_PROFILE_POINTS,
-};
+use grinding_contact::model::{pressure_profile_positions, ContactOutputs, PRESSURE_PROFILE_POINTS};
 use grinding_contact::parameters::{
-    CuttingArcReading, FractureAmplitudeRule, Loads, ModelParameters, PeakDepthReading, ShawFactorReading, SolverKind,
+    CuttingArcReading, FractureAmplitudeRule, Loads, ModelParameters, PeakDepthReading, ShawFactorReading,
+    SolverKind,
 };
 
 /// FMI 2.0 causality.
@@ -247,9 +246,7 @@ impl Variable {
         match self.causality() {
             Causality::Parameter => Some(Initial::Exact),
             Causality::Input => None,
-            Causality::Output if matches!(self.access, Access::ConstantReal(_)) => {
-                Some(Initial::Exact)
-            }
+            Causality::Output if matches!(self.access, Access::ConstantReal(_)) => Some(Initial::Exact),
             Causality::Output => Some(Initial::Calculated),
         }
     }
@@ -303,9 +300,7 @@ impl Variable {
 
     /// Whether `value` lies within the declared [min, max] (and is finite).
     pub fn in_range(&self, value: f64) -> bool {
-        value.is_finite()
-            && self.min.is_none_or(|m| value >= m)
-            && self.max.is_none_or(|m| value <= m)
+        value.is_finite() && self.min.is_none_or(|m| value >= m) && self.max.is_none_or(|m| value <= m)
     }
 
     /// The declared range in words, for error messages.
@@ -530,10 +525,7 @@ pub fn variables() -> Vec<Variable> {
                 &format!("pressureZ[{}]", i + 1),
                 &format!("model::pressure_profile_positions()[{i}]"),
                 ConstantReal(zi),
-                &format!(
-                    "z position of the centre of bin {} of the pressure profile (A at z = 0)",
-                    i + 1
-                ),
+                &format!("z position of the centre of bin {} of the pressure profile (A at z = 0)", i + 1),
             )
             .unit("m", Some("mm")),
         );
@@ -580,7 +572,7 @@ pub fn variables() -> Vec<Variable> {
         .range(Some(0.0), Some(I32_MAX)),
         Variable::new(1023, "packingCache", "ModelParameters.packing.cache", ParameterString {
             get: |p| &p.packing.cache, set: |p, s| p.packing.cache = s.to_string(),
-        }, "where packed wheels are cached on disk: empty for $GRINDING_CONTACT_CACHE or else $XDG_CACHE_HOME/grinding-contact/packings (~/.cache/...), off for none, or a directory; it changes the build time, never the wheel"),
+        }, "where packed wheels are cached on disk: empty for $GRINDING_CONTACT_CACHE or else $XDG_CACHE_HOME/grinding-contact/packings (~/.cache/...), off for none, or an absolute directory; it changes the build time, never the wheel"),
         Variable::new(1021, "packingMargin", "ModelParameters.packing.margin_in_grains", ParameterReal {
             get: |p| p.packing.margin_in_grains, set: |p, x| p.packing.margin_in_grains = x,
         }, "radial margin packed beyond the model and cut away, in mean grain diameters")

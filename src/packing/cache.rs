@@ -20,6 +20,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 
 use super::{Packing, SinteringRequest};
+use crate::error::{Error, Result};
 use crate::geometry::WheelSegment;
 
 /// Version of the packing algorithm: bump it whenever a change to `packing` (sintering,
@@ -47,25 +48,43 @@ pub enum CacheLocation {
 
 impl CacheLocation {
     /// The location for a setting: `"off"` disables the cache, another non-empty text is the
-    /// directory; an empty one takes `$GRINDING_CONTACT_CACHE` (same rules), else
-    /// `$XDG_CACHE_HOME/grinding-contact/packings`, else `$HOME/.cache/grinding-contact/packings`,
-    /// else no cache.
-    pub fn resolve(setting: &str) -> Self {
-        let from = |text: &str| if text == "off" { Self::Off } else { Self::Directory(PathBuf::from(text)) };
+    /// directory, which must be absolute (a relative one would depend on the working directory
+    /// of the process that loads the model); an empty one takes `$GRINDING_CONTACT_CACHE` (same
+    /// rules), else `$XDG_CACHE_HOME/grinding-contact/packings`, else
+    /// `$HOME/.cache/grinding-contact/packings`, else no cache.
+    pub fn resolve(setting: &str) -> Result<Self> {
+        let from = |field: &'static str, text: &str| {
+            if text == "off" {
+                Ok(Self::Off)
+            } else if Path::new(text).is_absolute() {
+                Ok(Self::Directory(PathBuf::from(text)))
+            } else {
+                Err(Error::OutOfRange {
+                    field,
+                    value: format!("{text:?}"),
+                    allowed: "empty (the default location), \"off\" (no cache) or an absolute directory"
+                        .into(),
+                })
+            }
+        };
         if !setting.is_empty() {
-            return from(setting);
+            return from("packing_cache", setting);
         }
         if let Some(v) = std::env::var_os(CACHE_ENV).filter(|v| !v.is_empty()) {
-            return from(&v.to_string_lossy());
+            return from("GRINDING_CONTACT_CACHE", &v.to_string_lossy());
         }
         let base = std::env::var_os("XDG_CACHE_HOME")
             .filter(|v| !v.is_empty())
             .map(PathBuf::from)
-            .or_else(|| std::env::var_os("HOME").filter(|v| !v.is_empty()).map(|h| PathBuf::from(h).join(".cache")));
-        match base {
+            .filter(|p| p.is_absolute())
+            .or_else(|| {
+                std::env::var_os("HOME").filter(|v| !v.is_empty()).map(|h| PathBuf::from(h).join(".cache"))
+            })
+            .filter(|p| p.is_absolute());
+        Ok(match base {
             Some(b) => Self::Directory(b.join("grinding-contact").join("packings")),
             None => Self::Off,
-        }
+        })
     }
 }
 
@@ -245,7 +264,11 @@ mod tests {
 
     fn sample() -> Packing {
         Packing {
-            positions: vec![Vector3::new(1e-3, -2e-3, 0.5e-3), Vector3::new(0.1, 0.2, 0.3), Vector3::new(-1.0, 0.0, 1.0)],
+            positions: vec![
+                Vector3::new(1e-3, -2e-3, 0.5e-3),
+                Vector3::new(0.1, 0.2, 0.3),
+                Vector3::new(-1.0, 0.0, 1.0),
+            ],
             radii: vec![1.5e-4, 1.6e-4, 1.7e-4],
             bonds: vec![[0, 1], [1, 2]],
             dense_volume_fraction: 0.61,
@@ -294,7 +317,13 @@ mod tests {
 
     #[test]
     fn the_location_follows_the_setting_then_the_environment() {
-        assert_eq!(CacheLocation::resolve("off"), CacheLocation::Off);
-        assert_eq!(CacheLocation::resolve("/tmp/x"), CacheLocation::Directory(PathBuf::from("/tmp/x")));
+        assert_eq!(CacheLocation::resolve("off").unwrap(), CacheLocation::Off);
+        assert_eq!(
+            CacheLocation::resolve("/tmp/x").unwrap(),
+            CacheLocation::Directory(PathBuf::from("/tmp/x"))
+        );
+        // A relative directory would follow the process's working directory: refused, named.
+        let e = CacheLocation::resolve("ZZZ").unwrap_err().to_string();
+        assert!(e.contains("packing_cache") && e.contains("ZZZ") && e.contains("absolute"), "{e}");
     }
 }
