@@ -350,10 +350,14 @@ impl Instance {
             Some(o) if !o.converged => self.report(
                 status::WARNING,
                 &format!(
-                    "{function}: {} of {} wheels did not reach the tolerance and are left out of the means{}: forceResidual = {:e} (allowed: <= {:e})",
+                    "{function}: the equilibrium did not reach the tolerance in {} of {} wheels ({}): forceResidual = {:e} (allowed: <= {:e})",
                     o.unconverged_wheels,
                     self.parameters.ensemble.wheels,
-                    if o.unconverged_wheels == self.parameters.ensemble.wheels { " (none converged: the outputs are the means of all)" } else { "" },
+                    if o.unconverged_wheels == self.parameters.ensemble.wheels {
+                        "all of them: the outputs are their means"
+                    } else {
+                        "left out of the means"
+                    },
                     o.residual,
                     self.parameters.solver.tolerance
                 ),
