@@ -158,6 +158,11 @@ def contact_outputs(values, fmu_outputs):
             array[index] = fmu_outputs[name]
         else:
             obj[field] = fmu_outputs[name]
+    # An Integer output whose field no Real output gives (nUnconverged: unconverged_wheels) is
+    # that field exactly; one that rounds a Real field (Nc: contacts_mean) is not read back.
+    for name, field in values["integer_outputs"].items():
+        if field not in obj:
+            obj[field] = fmu_outputs[name]
     for field, value in obj.items():
         if isinstance(value, list) and any(v is None for v in value):
             raise RuntimeError(f"{values['case']}: {field} has gaps in the FMU outputs")
