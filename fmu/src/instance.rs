@@ -106,6 +106,9 @@ pub struct Instance {
     outputs: Option<ContactOutputs>,
     /// Whether `outputs` is stale (parameters or inputs changed in initialisation mode).
     dirty: bool,
+    /// The parameters whose model build failed, and its message: a host that goes on after the
+    /// error (Ecos does) and reads outputs gets the same error at once, not the build again.
+    failed_build: Option<(ModelParameters, String)>,
     /// The loads `outputs` were solved for, with the model's parameters (None: unknown). A
     /// step whose inputs were set to the values they had is not solved again: the outputs are
     /// a pure function of the parameters and the loads.
@@ -180,6 +183,7 @@ impl Instance {
             outputs: None,
             solved_for: None,
             dirty: true,
+            failed_build: None,
             strings: Vec::new(),
         }
     }
@@ -274,14 +278,26 @@ impl Instance {
     fn ensure_solved(&mut self) -> Result<(), String> {
         let needs_build = self.model.as_ref().is_none_or(|m| *m.parameters() != self.parameters);
         if needs_build {
+            if let Some((parameters, message)) = &self.failed_build {
+                if *parameters == self.parameters {
+                    return Err(message.clone());
+                }
+            }
             self.log(
                 status::OK,
                 category::SOLVER,
                 &format!("building {} random wheels", self.parameters.ensemble.wheels),
             );
             let started = std::time::Instant::now();
-            let model = ContactModel::build(&self.parameters)
-                .map_err(|e| format!("model build failed: {e}{}", self.variable_of(&e)))?;
+            let model = match ContactModel::build(&self.parameters) {
+                Ok(m) => m,
+                Err(e) => {
+                    let message = format!("model build failed: {e}{}", self.variable_of(&e));
+                    self.failed_build = Some((self.parameters.clone(), message.clone()));
+                    return Err(message);
+                }
+            };
+            self.failed_build = None;
             self.log(
                 status::OK,
                 category::SOLVER,

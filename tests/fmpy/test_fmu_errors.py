@@ -144,6 +144,26 @@ def test_unknown_designation_fails_initialisation_with_a_message_and_can_be_corr
     slave.freeInstance()
 
 
+def test_outputs_read_after_a_failed_initialisation_give_its_error_without_building_again(model):
+    # Ecos goes on after an fmi2Error of fmi2ExitInitializationMode and reads every output:
+    # each read used to build the wheels again (seconds each) to fail the same way.
+    log = Log()
+    slave = model.new("failed", log=log, logging_on=True)
+    slave.setupExperiment(startTime=0.0)
+    model.set(slave, dict(TEST_PARAMETERS, wheel="Q99Z9X"))
+    slave.enterInitializationMode()
+    expect_error(lambda: slave.exitInitializationMode(), log, "Q99Z9X")
+    lc = model.variables["lc"].valueReference
+    for _ in range(3):
+        expect_error(lambda: slave.getReal([lc]), log, "Q99Z9X")
+        assert "building" not in log.text(), log.text()
+    # A corrected parameter builds.
+    model.set(slave, {"wheel": "A46I8V"})
+    slave.exitInitializationMode()
+    assert slave.getReal([lc])[0] > 0.0
+    slave.freeInstance()
+
+
 def test_every_log_category_switches_its_messages_on_and_off(model):
     log = Log()
     slave = model.new("logging", log=log)
