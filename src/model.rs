@@ -160,13 +160,13 @@ fn mean_std(values: impl Iterator<Item = f64>) -> (f64, f64) {
 /// Ensemble outputs from the wheel results (means over the converged wheels, in wheel order;
 /// over all of them if none converged).
 fn summarise(parameters: &ModelParameters, loads: &Loads, a_e: f64, all: &[WheelResult]) -> ContactOutputs {
-    let good: Vec<WheelResult> = all.iter().filter(|r| r.equilibrium.converged).cloned().collect();
-    let results = if good.is_empty() { all } else { &good[..] };
-    let mean = |f: &dyn Fn(&WheelResult) -> f64| mean_std(results.iter().map(f));
+    let good: Vec<&WheelResult> = all.iter().filter(|r| r.equilibrium.converged).collect();
+    let results: Vec<&WheelResult> = if good.is_empty() { all.iter().collect() } else { good };
+    let mean = |f: &dyn Fn(&WheelResult) -> f64| mean_std(results.iter().map(|r| f(r)));
     let (contact_length, contact_length_std) = mean(&|r| r.equilibrium.contact_length);
     let (peak_penetration, peak_penetration_std) = mean(&|r| r.equilibrium.peak_penetration);
     let mut pressure_profile = [0.0; PRESSURE_PROFILE_POINTS];
-    for r in results {
+    for r in &results {
         for (p, q) in pressure_profile.iter_mut().zip(&r.pressure_profile) {
             *p += q / results.len() as f64;
         }

@@ -26,7 +26,7 @@ pub struct ShawLaw {
     /// 3 sigma_y pi [Pa].
     scale: f64,
     /// phi(mu): sin(arctan mu) or cos(arctan mu) [-].
-    sine: f64,
+    factor: f64,
 }
 
 impl ShawLaw {
@@ -37,7 +37,7 @@ impl ShawLaw {
             ShawFactorReading::SineAsPrinted => force_ratio.atan().sin(),
             ShawFactorReading::CosineResultant => force_ratio.atan().cos(),
         };
-        Self { scale: 3.0 * yield_stress * std::f64::consts::PI, sine: factor }
+        Self { scale: 3.0 * yield_stress * std::f64::consts::PI, factor }
     }
 
     /// d f_c / d delta [N/m]: 6 sigma_y pi (rho_s - delta) phi(mu) inside the tip, 0 beyond it
@@ -46,7 +46,7 @@ impl ShawLaw {
         if delta <= 0.0 || delta >= sharpness {
             return 0.0;
         }
-        2.0 * self.scale * (sharpness - delta) * self.sine
+        2.0 * self.scale * (sharpness - delta) * self.factor
     }
 
     /// f_c for penetration delta of a tip of radius rho_s = `sharpness` [N].
@@ -57,7 +57,7 @@ impl ShawLaw {
         }
         let d = delta.min(sharpness);
         let contact_radius_sq = 2.0 * sharpness * d - d * d;
-        self.scale * contact_radius_sq * self.sine
+        self.scale * contact_radius_sq * self.factor
     }
 
     /// The force and penetration of a tip that its own force lifts: f = f_c(delta_0 - c f),
@@ -75,8 +75,8 @@ impl ShawLaw {
         if self_compliance <= 0.0 {
             return (self.force(free_penetration, sharpness), free_penetration);
         }
-        let sc = self.scale * self.sine * self_compliance;
-        let cap = self.scale * self.sine * sharpness * sharpness;
+        let sc = self.scale * self.factor * self_compliance;
+        let cap = self.scale * self.factor * sharpness * sharpness;
         if free_penetration - self_compliance * cap >= sharpness {
             return (cap, free_penetration - self_compliance * cap);
         }

@@ -131,7 +131,11 @@ def model():
 def reference(model):
     """One instance, one initialisation: the outputs for M-10 at t = 0 and for M-20 after one
     step; every multi-instance, state and simulate_fmu test compares against these."""
-    slave = model.new("reference")
+    return m10_then_m20(model, model.new("reference"))
+
+
+def m10_then_m20(model, slave):
+    """Initialises `slave` with M-10, steps once to the M-20 loads, frees it; the outputs."""
     model.initialise(slave)
     at_start = model.get(slave)
     model.set(slave, LOADS_M20)

@@ -19,7 +19,7 @@ import subprocess
 
 import pytest
 
-from conftest import LOADS_M20, Model, target_dir
+from conftest import Model, m10_then_m20, target_dir
 
 # manylinux2014 (PEP 599): the libraries a wheel may need from the system, and the newest
 # symbol version of each family.
@@ -125,14 +125,9 @@ def test_the_portable_library_computes_the_native_librarys_outputs_bit_for_bit(m
     # instead of handing back the packaged one.
     with open(f"/proc/{os.getpid()}/maps") as maps:
         assert str(library) in maps.read()
-    other.initialise(slave)
-    at_start = other.get(slave)
-    other.set(slave, LOADS_M20)
-    slave.doStep(0.0, 1.0)
-    after_step = other.get(slave)
-    slave.terminate()
-    slave.freeInstance()
-    for name, got, expected in [("M10", at_start, reference["M10"]), ("M20", after_step, reference["M20"])]:
+    got_all = m10_then_m20(other, slave)
+    for name in ("M10", "M20"):
+        got, expected = got_all[name], reference[name]
         assert set(got) == set(expected)
         differing = {k: (got[k], expected[k]) for k in expected
                      if got[k] != expected[k] or type(got[k]) is not type(expected[k])}
