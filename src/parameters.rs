@@ -72,6 +72,10 @@ pub struct GeometryParameters {
     /// Height h_s of the cutting plane above the bottom point A [m]. Default 5.1e-3
     /// (paper Table 1, from the FEM stress analysis of paper Fig. 3).
     pub slice_height: f64,
+    /// Length along z of the modelled part of the segment, centred on the bottom point A,
+    /// its ends free [m]; `None` models the whole chord (78 mm for the defaults), as the paper
+    /// does. Default `Some(SLICE_LENGTH)`.
+    pub slice_length: Option<f64>,
 }
 
 /// The slice width in mean grain diameters when the user gives none: 8.0 d_g, the width
@@ -80,9 +84,20 @@ pub struct GeometryParameters {
 /// docs/VALIDATION.md; docs/MODEL.md section 2.
 pub const SLICE_WIDTH_IN_GRAINS: f64 = 8.0;
 
+/// The length of the modelled slice along z when the user gives none: 40 mm, centred on
+/// the bottom point A, for the 16 mm window of grits that may touch. Cut from the same dressed
+/// wheel, the window's compliance columns move by less than 0.5% against the whole chord
+/// (docs/MODEL.md section 2, `examples/slice_cut.rs`).
+pub const SLICE_LENGTH: f64 = 40e-3;
+
 impl Default for GeometryParameters {
     fn default() -> Self {
-        Self { wheel_diameter: 0.300, slice_width: None, slice_height: 5.1e-3 }
+        Self {
+            wheel_diameter: 0.300,
+            slice_width: None,
+            slice_height: 5.1e-3,
+            slice_length: Some(SLICE_LENGTH),
+        }
     }
 }
 

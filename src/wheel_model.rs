@@ -54,6 +54,11 @@ pub struct BodyReport {
     pub seed: u64,
     /// N_DE: elements of the wheel body within the d_s cylinder, before bond-fracture release.
     pub n_elements: usize,
+    /// Length along z of the modelled slice [mm] (the chord, or less when it is cut).
+    pub slice_length_mm: f64,
+    /// N_DE scaled to the whole chord (n_elements times the whole segment's volume over the
+    /// modelled one): the figure to hold against the paper's N_DE [-].
+    pub n_elements_whole_chord: f64,
     /// Elements packed, the margins included.
     pub n_elements_packed: usize,
     /// V_g of the built body in the segment [-].
@@ -99,6 +104,9 @@ pub struct Slice {
     pub width: f64,
     /// h_s [m].
     pub height: f64,
+    /// Half-length along z of the modelled part of the segment [m]: the half chord, or less
+    /// when the slice is cut along z (MODEL.md section 2).
+    pub half_length: f64,
 }
 
 impl Slice {
@@ -109,7 +117,13 @@ impl Slice {
         let width = g.slice_width.unwrap_or(SLICE_WIDTH_IN_GRAINS * grain_diameter);
         check_range("slice_width_m", width, 3.0 * grain_diameter, 50e-3)?;
         let height = check_range("slice_height_m", g.slice_height, 4.0 * grain_diameter, 0.25 * d_s)?;
-        let slice = Self { radius: 0.5 * d_s, width, height };
+        let mut slice = Self { radius: 0.5 * d_s, width, height, half_length: f64::INFINITY };
+        slice.half_length = slice.half_chord();
+        if let Some(length) = g.slice_length {
+            let shortest = 2.0 * (WINDOW_HALF_LENGTH + 2.0 * WINDOW_GUARD);
+            let length = check_range("slice_length_m", length, shortest, 2.0 * slice.radius)?;
+            slice.half_length = slice.half_length.min(0.5 * length);
+        }
         if slice.half_chord() < WINDOW_HALF_LENGTH + 2.0 * WINDOW_GUARD {
             return Err(Error::out_of_range(
                 "slice_height_m",
@@ -128,20 +142,31 @@ impl Slice {
         (2.0 * self.radius * self.height - self.height * self.height).sqrt()
     }
 
-    /// Volume of the dressed segment (circular segment area times b_s) [m^3].
-    pub fn volume(&self) -> f64 {
-        let (r, h) = (self.radius, self.height);
-        let area = r * r * ((r - h) / r).acos() - (r - h) * self.half_chord();
-        area * self.width
+    /// Whether the slice is shorter than the chord (cut along z).
+    pub fn is_cut(&self) -> bool {
+        self.half_length < self.half_chord()
     }
 
-    /// The dressed segment as a packing region of radius `radius + extra`.
+    /// Volume of the modelled dressed segment (its cross-section area times b_s) [m^3].
+    pub fn volume(&self) -> f64 {
+        if self.is_cut() {
+            crate::geometry::Region::volume(&self.region(0.0))
+        } else {
+            let (r, h) = (self.radius, self.height);
+            let area = r * r * ((r - h) / r).acos() - (r - h) * self.half_chord();
+            area * self.width
+        }
+    }
+
+    /// The modelled segment as a packing region of radius `radius + extra` (cut along z when
+    /// the slice is).
     pub fn region(&self, extra: f64) -> WheelSegment {
         WheelSegment {
             centre_y: -self.radius,
             radius: self.radius + extra,
             cut_plane_y: -self.height,
             width: self.width,
+            half_length: if self.is_cut() { self.half_length } else { f64::INFINITY },
         }
     }
 
@@ -187,6 +212,8 @@ pub struct BuildTimes {
     pub spin_s: f64,
     /// Compliance columns of the window grits from the trailing block.
     pub window_s: f64,
+    /// Whether the packing was read from the disk cache (`pack_s` is then the read).
+    pub packing_from_cache: bool,
 }
 
 /// A packed and bonded wheel body, before calibration and dressing: what the dressings of one
@@ -301,7 +328,7 @@ impl DressedWheel {
                 "the packing was made from other wheel, geometry or packing parameters".into(),
             ));
         }
-        let PackedWheel { seed, properties, slice, packing: ref packed, build_s, .. } = *packed;
+        let PackedWheel { seed, properties, slice, packing: ref packed, build_s, from_cache, .. } = *packed;
         let d_g = properties.mean_grain_diameter;
         let start = Instant::now();
         let beams = calibration::lookup(properties.volume_fraction, properties.poisson_ratio)?;
@@ -341,9 +368,49 @@ impl DressedWheel {
             pack_s: build_s,
             lookup_s,
             dress_s: start.elapsed().as_secs_f64(),
+            packing_from_cache: from_cache,
             ..BuildTimes::default()
         };
         Ok(Self { properties, slice, body, dressing, report, times })
+    }
+
+    /// This wheel cut to |z| <= `half_length` after dressing, with the same elements, beams
+    /// and grits where they are kept: the comparison that proves a shorter slice leaves the
+    /// window unchanged (MODEL.md section 2). `clamp_ends` also clamps the elements that the
+    /// end planes cut (|z| + R > half_length); otherwise the ends are free. Elements left
+    /// without a beam chain to a clamped one are removed; masses are shared anew from the
+    /// modelled volume.
+    pub fn cut(&self, half_length: f64, clamp_ends: bool) -> Result<Self> {
+        let half_length = check_positive("slice_half_length_m", half_length, self.slice.half_chord())?;
+        let mut body = self.body.clone();
+        let keep: Vec<bool> = body.positions.iter().map(|p| p.z.abs() <= half_length).collect();
+        let first = body.retain(&keep);
+        if clamp_ends {
+            for i in 0..body.len() {
+                body.clamped[i] |= body.positions[i].z.abs() + body.radii[i] > half_length;
+            }
+        }
+        let second = body.remove_floating();
+        let grits = self
+            .dressing
+            .grits
+            .iter()
+            .filter_map(|g| {
+                let element = first[g.element as usize].and_then(|e| second[e as usize])?;
+                Some(dressing::Grit { element, ..*g })
+            })
+            .collect();
+        let slice = Slice { half_length, ..self.slice };
+        body.distribute_mass(self.properties.density * slice.volume());
+        let dressing = DressingOutcome { grits, ..self.dressing.clone() };
+        Ok(Self {
+            properties: self.properties.clone(),
+            slice,
+            body,
+            dressing,
+            report: self.report.clone(),
+            times: self.times,
+        })
     }
 }
 
@@ -389,9 +456,12 @@ impl WheelModel {
     /// [`WheelModel::build`] from a packed wheel (shared by the dressings of one wheel and
     /// seed): calibrates, dresses, factors and spins it.
     pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
-        let seed = packed.seed;
-        let DressedWheel { properties, slice, body, dressing, report, mut times } =
-            DressedWheel::from_packing(parameters, packed)?;
+        Self::from_dressed(parameters, packed.seed, DressedWheel::from_packing(parameters, packed)?)
+    }
+
+    /// [`WheelModel::build`] from a dressed wheel: factors and spins it.
+    pub fn from_dressed(parameters: &ModelParameters, seed: u64, dressed: DressedWheel) -> Result<Self> {
+        let DressedWheel { properties, slice, body, dressing, report, mut times } = dressed;
 
         let mut window: Vec<usize> = (0..dressing.grits.len())
             .filter(|&g| dressing.grits[g].peak.z.abs() <= WINDOW_HALF_LENGTH)
@@ -453,6 +523,11 @@ impl WheelModel {
             columns,
             times,
         })
+    }
+
+    /// The compliance columns of the window grits, in the order of `window`.
+    pub fn window_columns(&self) -> &[GritColumn] {
+        &self.columns
     }
 
     /// Figures of the factorised stiffness (sizes, memory, times).
@@ -784,10 +859,13 @@ fn body_report(
     let sub_mean = sub.iter().sum::<f64>() / 8.0;
     let spread = sub.iter().map(|v| (v / sub_mean - 1.0).abs()).fold(0.0, f64::max);
     let (lo, hi) = radii.iter().fold((f64::MAX, 0.0f64), |(lo, hi), &r| (lo.min(r), hi.max(r)));
+    let whole = WheelSegment { half_length: f64::INFINITY, ..*dressed };
     BodyReport {
         designation: parameters.wheel.designation.clone(),
         seed,
         n_elements: inside.len(),
+        slice_length_mm: 2e3 * dressed.bounding_box().1.z,
+        n_elements_whole_chord: inside.len() as f64 * whole.volume() / dressed.volume(),
         n_elements_packed: n_packed,
         volume_fraction: packing::volume_fraction(&positions, &radii, dressed),
         volume_fraction_target: properties.volume_fraction,

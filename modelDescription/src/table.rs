@@ -559,11 +559,15 @@ pub fn variables() -> Vec<Variable> {
         .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
         Variable::new(1011, "b_s", "ModelParameters.geometry.slice_width", ParameterReal {
             get: |p| p.geometry.slice_width.unwrap_or(0.0), set: |p, x| p.geometry.slice_width = optional(x),
-        }, "axial width b_s of the modelled slice; 0: derived as 6.8 mean grain diameters")
+        }, "axial width b_s of the modelled slice; 0: derived as 8.0 mean grain diameters")
         .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
         Variable::new(1012, "h_s", "ModelParameters.geometry.slice_height", ParameterReal {
             get: |p| p.geometry.slice_height, set: |p, x| p.geometry.slice_height = x,
         }, "height h_s of the cutting plane above the bottom point A")
+        .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
+        Variable::new(1013, "l_s", "ModelParameters.geometry.slice_length", ParameterReal {
+            get: |p| p.geometry.slice_length.unwrap_or(0.0), set: |p, x| p.geometry.slice_length = optional(x),
+        }, "length along z of the modelled part of the slice, centred on A (free ends); 0: the whole chord, as the paper")
         .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
         // Numerical sintering.
         Variable::new(1020, "seed", "ModelParameters.packing.seed", ParameterInteger {

@@ -22,8 +22,9 @@ pub trait Region: Send + Sync {
     fn sub_region(&self, p: &Vector3<f64>) -> usize;
 }
 
-/// The circular segment of the wheel below the cutting plane (paper Fig. 2):
-/// `{ |x| <= width/2, y >= cut_plane_y, (y - centre_y)^2 + z^2 <= radius^2 }`,
+/// The circular segment of the wheel below the cutting plane (paper Fig. 2), cut at
+/// |z| <= `half_length` (infinite: the whole chord):
+/// `{ |x| <= width/2, |z| <= half_length, y >= cut_plane_y, (y - centre_y)^2 + z^2 <= radius^2 }`,
 /// periodic in x with period `width` during packing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WheelSegment {
@@ -35,10 +36,13 @@ pub struct WheelSegment {
     pub cut_plane_y: f64,
     /// Axial width b_s of the slice [m].
     pub width: f64,
+    /// Half-length along z of the modelled part [m]; `f64::INFINITY` keeps the whole chord.
+    pub half_length: f64,
 }
 
 impl WheelSegment {
-    /// Builds a segment, checking that the cutting plane crosses the wheel.
+    /// Builds a whole segment (no cut along z), checking that the cutting plane crosses the
+    /// wheel.
     pub fn new(centre_y: f64, radius: f64, cut_plane_y: f64, width: f64) -> Result<Self> {
         check_positive("wheel_radius_m", radius, f64::MAX)?;
         check_positive("slice_width_m", width, f64::MAX)?;
@@ -50,14 +54,24 @@ impl WheelSegment {
                 format!("{} < value < {}", centre_y - radius, centre_y + radius),
             ));
         }
-        Ok(Self { centre_y, radius, cut_plane_y, width })
+        Ok(Self { centre_y, radius, cut_plane_y, width, half_length: f64::INFINITY })
     }
 
-    /// Area of the part of the wheel disc with y >= `y` [m^2] (circular segment,
-    /// R^2 (acos a - a sqrt(1 - a^2)), a = (y - centre_y)/R).
+    /// Area of the part of the wheel disc with y >= `y` and |z| <= `half_length` [m^2]. With
+    /// a = (y - centre_y) / R and s = sqrt(R^2 - (y - centre_y)^2) the half chord at y: the
+    /// circular segment R^2 (acos a - a sqrt(1 - a^2)) when half_length >= s, else
+    /// 2 F(half_length), F(z) = (z sqrt(R^2 - z^2) + R^2 asin(z / R)) / 2 - (y - centre_y) z,
+    /// the integral of the column sqrt(R^2 - z^2) - (y - centre_y) over |z| <= half_length.
     pub fn disc_area_beyond(&self, y: f64) -> f64 {
-        let a = ((y - self.centre_y) / self.radius).clamp(-1.0, 1.0);
-        self.radius * self.radius * (a.acos() - a * (1.0 - a * a).sqrt())
+        let r = self.radius;
+        let a = ((y - self.centre_y) / r).clamp(-1.0, 1.0);
+        let s = r * (1.0 - a * a).sqrt();
+        if self.half_length >= s {
+            r * r * (a.acos() - a * (1.0 - a * a).sqrt())
+        } else {
+            let z = self.half_length;
+            (z * (r * r - z * z).sqrt() + r * r * (z / r).asin()) - 2.0 * a * r * z
+        }
     }
 
     /// Cross-section area of the segment in the (y, z) plane [m^2].
@@ -92,7 +106,8 @@ impl Region for WheelSegment {
         let d_lateral = p.x.abs() - 0.5 * self.width;
         let d_plane = self.cut_plane_y - p.y;
         let d_disc = (p.y - self.centre_y).hypot(p.z) - self.radius;
-        d_lateral.max(d_plane).max(d_disc)
+        let d_end = p.z.abs() - self.half_length;
+        d_lateral.max(d_plane).max(d_disc).max(d_end)
     }
 
     fn volume(&self) -> f64 {
@@ -105,7 +120,8 @@ impl Region for WheelSegment {
             (self.radius * self.radius - offset * offset).max(0.0).sqrt()
         } else {
             self.radius
-        };
+        }
+        .min(self.half_length);
         (
             Vector3::new(-0.5 * self.width, self.cut_plane_y, -half_chord),
             Vector3::new(0.5 * self.width, self.centre_y + self.radius, half_chord),
@@ -220,6 +236,26 @@ mod tests {
         }
         let y = seg.half_area_height();
         assert!((seg.disc_area_beyond(y) / seg.area() - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_segment_cut_along_z_has_the_exact_volume_and_equal_sub_regions() {
+        let whole = a46_segment();
+        let cut = WheelSegment { half_length: 12e-3, ..whole };
+        let (mc, sub) = monte_carlo(&cut, 400_000);
+        assert!((mc / cut.volume() - 1.0).abs() < 0.01, "mc {mc} exact {}", cut.volume());
+        for v in sub {
+            assert!((v / (cut.volume() / 8.0) - 1.0).abs() < 0.03, "{sub:?}");
+        }
+        // Thinner than the whole segment, thicker per unit length (its thick middle is kept).
+        assert!(cut.volume() < whole.volume());
+        assert!(cut.volume() / 24e-3 > whole.volume() / (2.0 * whole.bounding_box().1.z));
+        assert!((cut.bounding_box().1.z - 12e-3).abs() < 1e-15);
+        assert!((cut.signed_distance(&Vector3::new(0.0, -1e-3, 12e-3 + 1e-6)) - 1e-6).abs() < 1e-12);
+        // A cut beyond the chord is the whole segment.
+        let beyond = WheelSegment { half_length: 0.1, ..whole };
+        assert_eq!(beyond.volume(), whole.volume());
+        assert_eq!(beyond.bounding_box(), whole.bounding_box());
     }
 
     #[test]

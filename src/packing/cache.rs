@@ -89,12 +89,18 @@ impl CacheLocation {
 }
 
 /// The key text of a request on a wheel segment: every input of the packing, floats as their
-/// bits.
+/// bits. The half-length of a segment cut along z is appended only when it is finite, so that
+/// the whole segment keeps the key it had before the cut existed.
 pub fn key(region: &WheelSegment, request: &SinteringRequest) -> String {
     let bits = |x: f64| format!("{:016x}", x.to_bits());
+    let cut = if region.half_length.is_finite() {
+        format!("; half-length {}", bits(region.half_length))
+    } else {
+        String::new()
+    };
     format!(
         "grinding-contact {} packing {PACKING_VERSION}; wheel segment centre_y {} radius {} cut_plane_y {} width {}; \
-         d_g {} half-range {}; V_g {}; margin {}; bond tolerance {}; seed {}",
+         d_g {} half-range {}; V_g {}; margin {}; bond tolerance {}; seed {}{cut}",
         env!("CARGO_PKG_VERSION"),
         bits(region.centre_y),
         bits(region.radius),

@@ -47,6 +47,7 @@ fn segment(wheel: &Wheel) -> WheelSegment {
         radius: 0.15 + wheel.sizes.mean_diameter,
         cut_plane_y: -5.1 * MM,
         width: wheel.width,
+        half_length: f64::INFINITY,
     }
 }
 
