@@ -68,6 +68,21 @@ pub struct ContactOutputs {
     pub pressure_profile: [f64; PRESSURE_PROFILE_POINTS],
 }
 
+/// One wheel of an ensemble built (what [`ContactModel::build_with_progress`] reports).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelBuilt {
+    /// Seed of the wheel.
+    pub seed: u64,
+    /// Wheels built so far, this one included.
+    pub built: usize,
+    /// Wheels of the ensemble.
+    pub total: usize,
+    /// Wall time of this wheel's build [s].
+    pub seconds: f64,
+    /// Whether its packing came from the disk cache.
+    pub packing_from_cache: bool,
+}
+
 /// An ensemble of built wheels, ready to be loaded.
 #[derive(Debug, Clone)]
 pub struct ContactModel {
@@ -83,9 +98,31 @@ impl ContactModel {
     /// wheel k from seed `packing.seed + k`, in parallel; the result does not depend on the
     /// number of threads.
     pub fn build(parameters: &ModelParameters) -> Result<Self> {
-        let wheels = ensemble_seeds(parameters)?
+        Self::build_with_progress(parameters, &|_| {})
+    }
+
+    /// [`ContactModel::build`], telling `progress` of each wheel as it is built (from the
+    /// building threads, in the order they finish; the model does not depend on that order).
+    pub fn build_with_progress(
+        parameters: &ModelParameters,
+        progress: &(dyn Fn(&WheelBuilt) + Sync),
+    ) -> Result<Self> {
+        let seeds = ensemble_seeds(parameters)?;
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let wheels = seeds
             .par_iter()
-            .map(|&seed| WheelModel::build(parameters, seed))
+            .map(|&seed| {
+                let start = std::time::Instant::now();
+                let wheel = WheelModel::build(parameters, seed)?;
+                progress(&WheelBuilt {
+                    seed,
+                    built: done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
+                    total: seeds.len(),
+                    seconds: start.elapsed().as_secs_f64(),
+                    packing_from_cache: wheel.times.packing_from_cache,
+                });
+                Ok(wheel)
+            })
             .collect::<Result<Vec<_>>>()?;
         Ok(Self { parameters: parameters.clone(), wheels })
     }

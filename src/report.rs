@@ -140,17 +140,22 @@ pub fn case_inputs(case: &ValidationCase, wheels: u32) -> Result<(ModelParameter
     Ok((parameters, loads))
 }
 
-/// Runs every case through the library (see [`run_cases`]). `progress` is told each case as
-/// its row is made, in the order of the cases, once all wheels are solved.
-pub fn run_validation(wheels: u32, progress: &dyn Fn(&str)) -> Result<Vec<CaseRow>> {
+/// Runs every case through the library (see [`run_cases`]).
+pub fn run_validation(wheels: u32, progress: &(dyn Fn(usize, usize, &str) + Sync)) -> Result<Vec<CaseRow>> {
     run_cases(&validation::validation_cases()?, wheels, progress)
 }
 
 /// Runs `cases` as [`run_validation`] does. Each wheel of an ensemble is packed once per
 /// designation and seed and dressed for each dressing (the packing does not depend on the
 /// dressing), so a wheel is the same as [`crate::model::ContactModel::build`] makes it; the (designation,
-/// seed) tasks run in parallel and the rows do not depend on the thread count.
-pub fn run_cases(cases: &[ValidationCase], wheels: u32, progress: &dyn Fn(&str)) -> Result<Vec<CaseRow>> {
+/// seed) tasks run in parallel and the rows do not depend on the thread count. `progress` is
+/// told (tasks done, tasks, the task) as each (designation, seed) task ends, from the threads
+/// that run them.
+pub fn run_cases(
+    cases: &[ValidationCase],
+    wheels: u32,
+    progress: &(dyn Fn(usize, usize, &str) + Sync),
+) -> Result<Vec<CaseRow>> {
     // Cases by designation, then by dressing within it.
     let mut designations: Vec<Vec<Vec<ValidationCase>>> = Vec::new();
     for group in case_groups(cases) {
@@ -165,6 +170,7 @@ pub fn run_cases(cases: &[ValidationCase], wheels: u32, progress: &dyn Fn(&str))
         tasks.extend(ensemble_seeds(&parameters)?.into_iter().map(|seed| (d, seed)));
     }
     // Per task: the wheel's result for every case of its designation, in case order.
+    let done = std::sync::atomic::AtomicUsize::new(0);
     let results: Vec<Vec<WheelResult>> = tasks
         .par_iter()
         .map(|&(d, seed)| {
@@ -179,6 +185,8 @@ pub fn run_cases(cases: &[ValidationCase], wheels: u32, progress: &dyn Fn(&str))
                     out.push(wheel.solve(&parameters, &loads)?);
                 }
             }
+            let finished = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(finished, tasks.len(), &format!("{} seed {seed}", designations[d][0][0].wheel));
             Ok(out)
         })
         .collect::<Result<_>>()?;
@@ -191,7 +199,6 @@ pub fn run_cases(cases: &[ValidationCase], wheels: u32, progress: &dyn Fn(&str))
             let ensemble: Vec<WheelResult> = mine.iter().map(|r| r[k].clone()).collect();
             let outputs = ensemble_outputs(&parameters, &loads, &ensemble)?;
             rows.push(case_row(case, &parameters, &outputs)?);
-            progress(&case.name);
         }
     }
     // Rows in the order of `cases`.

@@ -68,7 +68,7 @@ fn the_validation_run_with_shared_packings_equals_separate_builds_on_any_thread_
     let wheels = 2;
     let with_threads = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| run_cases(&cases, wheels, &|_| {}).unwrap())
+        pool.install(|| run_cases(&cases, wheels, &|_, _, _| {}).unwrap())
     };
     let separate: Vec<_> = cases
         .iter()

@@ -21,7 +21,9 @@ const REACHED_MEAN_ERROR_PERCENT: f64 = 4.8;
 fn a46i8v_contact_lengths_at_convergence_stay_as_close_to_the_experiments_as_reached() {
     let cases: Vec<_> =
         validation::validation_cases().unwrap().into_iter().filter(|c| c.wheel == "A46I8V").collect();
-    let rows = report::run_cases(&cases, WHEELS, &|name| eprintln!("{name} done")).unwrap();
+    let rows =
+        report::run_cases(&cases, WHEELS, &|done, total, task| eprintln!("{task} done ({done} of {total})"))
+            .unwrap();
     eprint!("{}", report::format_table(&rows));
     let (mean, worst) = wheel_errors(&rows, "A46I8V", |r| Some(r.l_c_mm)).unwrap();
     let (_, se) = mean_error_uncertainty(&rows, "A46I8V").unwrap();

@@ -305,7 +305,17 @@ fn run(command: Command) -> Result<(), String> {
                 parameters.solver.kind = SolverKind::Explicit;
             }
             let start = std::time::Instant::now();
-            let mut model = ContactModel::build(&parameters).map_err(|e| e.to_string())?;
+            let bar = ProgressBar::new(u64::from(parameters.ensemble.wheels));
+            bar.set_style(
+                ProgressStyle::with_template("{bar:40} {pos}/{len} wheels built {elapsed} {msg}")
+                    .map_err(|e| e.to_string())?,
+            );
+            let mut model = ContactModel::build_with_progress(&parameters, &|w| {
+                bar.set_position(w.built as u64);
+                bar.set_message(format!("seed {} in {:.1} s", w.seed, w.seconds));
+            })
+            .map_err(|e| e.to_string())?;
+            bar.finish_and_clear();
             let built = start.elapsed().as_secs_f64();
             let outputs = model.solve(&loads).map_err(|e| e.to_string())?;
             let solved = start.elapsed().as_secs_f64() - built;
@@ -347,15 +357,17 @@ fn run(command: Command) -> Result<(), String> {
             let rows: Vec<CaseRow> = match from {
                 Some(path) => rows_from_outputs(&path, wheels)?,
                 None => {
-                    let cases = validation::validation_cases().map_err(|e| e.to_string())?;
-                    let bar = ProgressBar::new(cases.len() as u64);
+                    let bar = ProgressBar::new(0);
                     bar.set_style(
-                        ProgressStyle::with_template("{bar:40} {pos}/{len} cases {elapsed} {msg}")
-                            .map_err(|e| e.to_string())?,
+                        ProgressStyle::with_template(
+                            "{bar:40} {pos}/{len} wheels {elapsed} (eta {eta}) {msg}",
+                        )
+                        .map_err(|e| e.to_string())?,
                     );
-                    let rows = report::run_validation(wheels, &|name| {
-                        bar.set_message(name.to_string());
-                        bar.inc(1);
+                    let rows = report::run_validation(wheels, &|done, total, task| {
+                        bar.set_length(total as u64);
+                        bar.set_position(done as u64);
+                        bar.set_message(task.to_string());
                     })
                     .map_err(|e| e.to_string())?;
                     bar.finish_and_clear();
@@ -427,9 +439,10 @@ fn print_body_report(r: &BodyReport, paper_elements: Option<f64>) {
     let paper = paper_elements.map(|n| format!(" (paper: {n:.0})")).unwrap_or_default();
     println!("wheel {} seed {}", r.designation, r.seed);
     println!(
-        "  elements N_DE          {}{paper}; packed with margins: {}",
-        r.n_elements, r.n_elements_packed
+        "  elements N_DE          {} in {:.1} mm of slice; packed with margins: {}",
+        r.n_elements, r.slice_length_mm, r.n_elements_packed
     );
+    println!("  N_DE of the whole chord {:.0}{paper}", r.n_elements_whole_chord);
     println!("  volume fraction V_g    {:.4} (target {:.4})", r.volume_fraction, r.volume_fraction_target);
     println!(
         "  mean diameter          {:.4} mm (target {:.4} mm)",

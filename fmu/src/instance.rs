@@ -13,7 +13,7 @@
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::path::PathBuf;
 
-use grinding_contact::model::{ContactModel, ContactOutputs};
+use grinding_contact::model::{ContactModel, ContactOutputs, WheelBuilt};
 use grinding_contact::parameters::{Loads, ModelParameters};
 use model_description::{Access, Causality, Value, VarType, Variable, LOG_CATEGORIES};
 
@@ -226,6 +226,40 @@ impl Instance {
         false
     }
 
+    /// Builds the ensemble. With logSolver on, each wheel is logged as it is built: the build
+    /// runs on a thread of its own and this, the host's thread, makes the logger calls.
+    fn build_model(&self) -> grinding_contact::Result<ContactModel> {
+        if !self.enabled[category::SOLVER] {
+            return ContactModel::build(&self.parameters);
+        }
+        let (sender, receiver) = std::sync::mpsc::channel::<WheelBuilt>();
+        std::thread::scope(|scope| {
+            let parameters = &self.parameters;
+            let builder = scope.spawn(move || {
+                ContactModel::build_with_progress(parameters, &|w| {
+                    let _ = sender.send(*w);
+                })
+            });
+            for w in receiver {
+                self.log(
+                    status::OK,
+                    category::SOLVER,
+                    &format!(
+                        "wheel {} of {} built (seed {}, {:.2} s{})",
+                        w.built,
+                        w.total,
+                        w.seed,
+                        w.seconds,
+                        if w.packing_from_cache { ", packing from the cache" } else { "" }
+                    ),
+                );
+            }
+            builder
+                .join()
+                .unwrap_or_else(|_| Err(grinding_contact::Error::Solver("the model build panicked".into())))
+        })
+    }
+
     /// fmi2SetDebugLogging.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> i32 {
         if categories.is_empty() {
@@ -289,7 +323,7 @@ impl Instance {
                 &format!("building {} random wheels", self.parameters.ensemble.wheels),
             );
             let started = std::time::Instant::now();
-            let model = match ContactModel::build(&self.parameters) {
+            let model = match self.build_model() {
                 Ok(m) => m,
                 Err(e) => {
                     let message = format!("model build failed: {e}{}", self.variable_of(&e));

@@ -164,6 +164,29 @@ def test_outputs_read_after_a_failed_initialisation_give_its_error_without_build
     slave.freeInstance()
 
 
+def test_the_build_logs_each_wheel_under_log_solver_from_the_hosts_thread(model):
+    import threading
+    log = Log()
+    threads = []
+    recorded = log._log
+
+    def on_host_thread(*args):
+        threads.append(threading.get_ident())
+        recorded(*args)
+
+    log._logger = type(log._logger)(on_host_thread)
+    log.callbacks.logger = log._logger
+    slave = model.new("progress", log=log, logging_on=True)
+    slave.setDebugLogging(True, ["logSolver"])
+    model.initialise(slave, parameters={"nWheels": 2})
+    built = [m for s, c, m in log.records if c == "logSolver" and " built (seed " in m]
+    assert len(built) == 2, log.text()
+    assert {m.split(" built")[0] for m in built} == {"wheel 1 of 2", "wheel 2 of 2"}
+    assert set(threads) == {threading.get_ident()}
+    slave.terminate()
+    slave.freeInstance()
+
+
 def test_every_log_category_switches_its_messages_on_and_off(model):
     log = Log()
     slave = model.new("logging", log=log)
