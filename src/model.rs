@@ -96,7 +96,8 @@ pub const MAX_WHEELS: u32 = 64;
 impl ContactModel {
     /// Builds every wheel of the ensemble (packing, calibration, dressing, factorisation),
     /// wheel k from seed `packing.seed + k`, in parallel; the result does not depend on the
-    /// number of threads.
+    /// number of threads. Each wheel keeps its window's compliance columns and frees its
+    /// factor ([`WheelModel::release_factor`]).
     pub fn build(parameters: &ModelParameters) -> Result<Self> {
         Self::build_with_progress(parameters, &|_| {})
     }
@@ -113,7 +114,10 @@ impl ContactModel {
             .par_iter()
             .map(|&seed| {
                 let start = std::time::Instant::now();
-                let wheel = WheelModel::build(parameters, seed)?;
+                let mut wheel = WheelModel::build(parameters, seed)?;
+                // The balanced states need the window's columns only: an ensemble holds no
+                // factor, so that its memory does not grow with a factor per wheel.
+                wheel.release_factor();
                 progress(&WheelBuilt {
                     seed,
                     built: done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,

@@ -439,7 +439,12 @@ pub struct WheelModel {
     centrifugal: Vec<f64>,
     /// Spun state: displacement under the centrifugal load, 6 per element [m, rad].
     spin: Vec<f64>,
-    solver: std::sync::Arc<StaticSolver>,
+    /// The factored stiffness, until [`WheelModel::release_factor`]: the contact iteration
+    /// needs only the window's columns; a whole displacement field needs the factor (it is
+    /// then factored again).
+    solver: Option<std::sync::Arc<StaticSolver>>,
+    /// Figures of the factorisation made at the build.
+    statistics: crate::solvers::FactorStatistics,
     /// The compliance column of every window grit (from the factor's trailing block).
     columns: Vec<GritColumn>,
     /// Wall times of the build's stages.
@@ -467,17 +472,8 @@ impl WheelModel {
             .filter(|&g| dressing.grits[g].peak.z.abs() <= WINDOW_HALF_LENGTH)
             .collect();
         window.sort_by(|&a, &b| dressing.grits[a].peak.z.total_cmp(&dressing.grits[b].peak.z));
-        // The window grits' elements go last in the factor, so that their compliance comes
-        // from its trailing block (static_solver module docs).
-        let mut window_elements: Vec<usize> = Vec::with_capacity(window.len());
-        for &g in &window {
-            let element = dressing.grits[g].element as usize;
-            if !window_elements.contains(&element) {
-                window_elements.push(element);
-            }
-        }
         let start = Instant::now();
-        let solver = StaticSolver::with_window(&body, &window_elements)?;
+        let solver = StaticSolver::with_window(&body, &window_elements(&dressing.grits, &window))?;
         times.factor_s = start.elapsed().as_secs_f64();
 
         // Spun state (Eq. 23): f = m omega^2 r, radial from the wheel axis.
@@ -519,7 +515,8 @@ impl WheelModel {
             spin_deflection,
             centrifugal,
             spin,
-            solver: std::sync::Arc::new(solver),
+            statistics: *solver.statistics(),
+            solver: Some(std::sync::Arc::new(solver)),
             columns,
             times,
         })
@@ -532,7 +529,14 @@ impl WheelModel {
 
     /// Figures of the factorised stiffness (sizes, memory, times).
     pub fn solver_statistics(&self) -> &crate::solvers::FactorStatistics {
-        self.solver.statistics()
+        &self.statistics
+    }
+
+    /// Frees the factored stiffness (most of a wheel's memory: 100-400 MiB). Balanced states
+    /// need only the window's compliance columns, kept; [`WheelModel::loaded_displacement`]
+    /// factors the stiffness again (the same factor, bit for bit).
+    pub fn release_factor(&mut self) {
+        self.solver = None;
     }
 
     /// The centrifugal load, 6 per element [N, N m].
@@ -694,7 +698,18 @@ impl WheelModel {
             let force = Vector3::new(0.0, -c.force, -settings.force_ratio * c.force);
             add_offset_force(&mut load, grit.element as usize, &grit.peak_offset, &force);
         }
-        self.solver.solve(&load)
+        let solver = match &self.solver {
+            Some(solver) => solver.clone(),
+            None => {
+                let solver = std::sync::Arc::new(StaticSolver::with_window(
+                    &self.body,
+                    &window_elements(&self.dressing.grits, &self.window),
+                )?);
+                self.solver = Some(solver.clone());
+                solver
+            }
+        };
+        solver.solve(&load)
     }
 
     /// The balanced state for `settings`, the iteration starting from the grit forces
@@ -801,6 +816,19 @@ pub fn check_loads(loads: &Loads) -> Result<()> {
 /// The compliance columns of the window grits: for grit j, the displacement of every window
 /// peak under a unit normal force (-y) and under a unit tangential force (-z) at peak j, from
 /// the window compliance of the factor (one dense triangular solve for all of them).
+/// The window grits' elements, each once, in window order: they go last in the factor, so
+/// that their compliance comes from its trailing block (static_solver module docs).
+fn window_elements(grits: &[dressing::Grit], window: &[usize]) -> Vec<usize> {
+    let mut elements: Vec<usize> = Vec::with_capacity(window.len());
+    for &g in window {
+        let element = grits[g].element as usize;
+        if !elements.contains(&element) {
+            elements.push(element);
+        }
+    }
+    elements
+}
+
 fn window_columns(
     solver: &StaticSolver,
     grits: &[dressing::Grit],

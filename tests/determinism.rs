@@ -31,6 +31,23 @@ fn the_same_loads_give_the_same_outputs_whatever_was_solved_before() {
     assert_eq!(model.solve(&loads).unwrap(), first);
 }
 
+/// An ensemble frees each wheel's factor; a displacement field then factors the stiffness
+/// again, and it is the same field, bit for bit.
+#[test]
+fn a_released_factor_is_rebuilt_to_the_same_bits() {
+    use grinding_contact::wheel_model::WheelModel;
+    let case = validation::case("A46I8V-M-10").unwrap();
+    let (parameters, loads) = validation::parameters_for_case(&case).unwrap();
+    let mut wheel = WheelModel::build(&parameters, 2).unwrap();
+    let before = wheel.loaded_displacement(&parameters, &loads).unwrap();
+    let solved = wheel.solve(&parameters, &loads).unwrap();
+    wheel.release_factor();
+    assert_eq!(wheel.solve(&parameters, &loads).unwrap(), solved);
+    let after = wheel.loaded_displacement(&parameters, &loads).unwrap();
+    assert!(before.iter().any(|u| *u != 0.0));
+    assert!(before.iter().zip(&after).all(|(a, b)| a.to_bits() == b.to_bits()));
+}
+
 /// The explicit solver's beam loop runs on the rayon pool: 200 steps of a wheel body under its
 /// own weight, scaled up, give the same displacements with 1 and 2 threads.
 #[test]
