@@ -8,7 +8,8 @@
 //! printed), Eq. 21 (sin, cos), Eq. 16's y_p,MAX (deepest grit, largest in contact), the A-B
 //! band (workpiece face, deepest tip). With --adopted only the model's defaults are run, with
 //! two probes of the wheel's compliance beside them: the same wheels rigid (`wheel: "rigid"`)
-//! and built with E_s / 4 (`wheel: "soft4"`).
+//! and built with E_s / 4 (`wheel: "soft4"`). STUDY_WHOLE_CHORD=1 models the whole chord (no
+//! probes) instead of the default 40 mm slice.
 use grinding_contact::contact::equilibrium::{self, RigidWheel};
 use grinding_contact::parameters::{
     CuttingArcReading, FractureAmplitudeRule, PeakDepthReading, ShawFactorReading,
@@ -31,7 +32,9 @@ fn main() {
     let swept: Vec<Option<f64>> = std::env::var("STUDY_WIDTHS_GRAINS")
         .map(|v| v.split(',').map(|w| Some(w.trim().parse::<f64>().unwrap())).collect())
         .unwrap_or_default();
-    let probes = adopted && swept.is_empty();
+    // STUDY_WHOLE_CHORD=1 models the whole chord instead of the default 40 mm slice.
+    let whole_chord = std::env::var("STUDY_WHOLE_CHORD").is_ok_and(|v| v == "1");
+    let probes = adopted && swept.is_empty() && !whole_chord;
     let widths: &[Option<f64>] = if !swept.is_empty() {
         &swept
     } else if adopted {
@@ -82,6 +85,9 @@ fn main() {
         .flat_map(|(seed, width)| {
             let inputs = |case| {
                 let (mut p, loads) = validation::parameters_for_case(case).unwrap();
+                if whole_chord {
+                    p.geometry.slice_length = None;
+                }
                 match width {
                     Some(0.0) => p.geometry.slice_width = Some(validation::wheel_record(&wheel).unwrap().model_width),
                     Some(grains) => {
