@@ -5,6 +5,7 @@
 //! [`wheel`] (designation -> bulk properties), [`geometry`] (the modelled slice),
 //! [`packing`] (numerical sintering, bonding, shrink), [`body`] (elements and beams),
 //! [`calibration`] (beam micro-parameters), [`dressing`] (surface topography),
+//! [`process`] (the process relations: Johnson-Cook, Eqs. 5, 18, 23, 24),
 //! [`contact`] (grit-workpiece law and detection), [`solvers`] (static and explicit
 //! equilibrium), [`wheel_model`] (one wheel through the stages), [`model`] (the ensemble of
 //! random wheels: the entry point of the CLI and the FMU), [`validation`] (the paper's
@@ -25,6 +26,7 @@ pub mod geometry;
 pub mod model;
 pub mod packing;
 pub mod parameters;
+pub mod process;
 pub mod report;
 pub mod solvers;
 pub mod units;

@@ -6,9 +6,9 @@ use serde::{Deserialize, Serialize};
 
 use rayon::prelude::*;
 
-use crate::contact::law::geometric_contact_length;
 use crate::error::{Error, Result};
 use crate::parameters::{Loads, ModelParameters, SolverKind};
+use crate::process::geometric_contact_length;
 use crate::wheel_model::{effective_depth, WheelModel, WheelResult};
 
 /// Number of points of the contact-pressure profile along z.

@@ -251,8 +251,7 @@ pub fn grit_spacing_for_case(case: &ValidationCase) -> Result<f64> {
     let wheel = wheel_record(&case.wheel)?;
     let spacing = |c: &ValidationCase| {
         c.max_uncut_chip_thickness.map(|h| {
-            let a_e =
-                crate::contact::law::effective_depth(c.set_depth, c.normal_force, process.machine_stiffness);
+            let a_e = crate::process::effective_depth(c.set_depth, c.normal_force, process.machine_stiffness);
             h / (2.0 * process.work_speed / process.cutting_speed * (a_e / wheel.model_diameter).sqrt())
         })
     };
@@ -584,8 +583,8 @@ mod tests {
         assert_eq!(p.process.max_uncut_chip_thickness, None);
         // Eq. 18 with the group's mean L gives back Table 1's h_cu,MAX of the case within 5%:
         // the table's two fine A60K7V depths imply L = 1.61 and 1.76 mm.
-        let a_e = crate::contact::law::effective_depth(c.set_depth, c.normal_force, 2.2e9);
-        let h = crate::contact::law::max_uncut_chip_thickness(p.process.grit_spacing, 0.5, 24.0, a_e, 0.3);
+        let a_e = crate::process::effective_depth(c.set_depth, c.normal_force, 2.2e9);
+        let h = crate::process::max_uncut_chip_thickness(p.process.grit_spacing, 0.5, 24.0, a_e, 0.3);
         assert!(rel(h, 0.48e-6) < 0.05, "{h}");
         assert_eq!((loads.normal_force, loads.set_depth), (15.8e3, 20e-6));
         assert!(rel(loads.tangential_force, 0.49 * 15.8e3) < 1e-15);

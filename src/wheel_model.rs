@@ -11,13 +11,14 @@ use crate::calibration;
 use crate::contact::equilibrium::{
     self, Candidate, Compliance, ContactArc, ContactSettings, Equilibrium, GritColumn, GritContact,
 };
-use crate::contact::law;
+use crate::contact::law::{self, GritLaw};
 use crate::contact::workpiece::{LoadedGrit, WorkpieceLoad};
 use crate::dressing::{self, DressingOutcome, WheelFrame};
 use crate::error::{check_positive, check_range, Error, Result};
 use crate::geometry::WheelSegment;
 use crate::packing::{self, GrainSizes, SinteringRequest};
 use crate::parameters::{Loads, ModelParameters, SLICE_WIDTH_IN_GRAINS};
+use crate::process;
 use crate::solvers::{ExplicitOutcome, ExplicitSettings, ExplicitSolver, StaticSolver};
 use crate::wheel::properties::WheelProperties;
 
@@ -479,7 +480,7 @@ impl WheelModel {
         // Spun state (Eq. 23): f = m omega^2 r, radial from the wheel axis.
         let v_s =
             check_positive("cutting_speed_m_per_s", parameters.process.cutting_speed, MAX_CUTTING_SPEED)?;
-        let omega = law::wheel_angular_speed(v_s, 2.0 * slice.radius);
+        let omega = process::wheel_angular_speed(v_s, 2.0 * slice.radius);
         let mut centrifugal = vec![0.0; body.dofs()];
         for (i, (p, m)) in body.positions.iter().zip(&body.masses).enumerate() {
             let radial = Vector3::new(0.0, p.y + slice.radius, p.z);
@@ -550,12 +551,12 @@ impl WheelModel {
         let p = &parameters.process;
         let yield_stress = match c.yield_stress {
             Some(s) => check_positive("yield_stress_pa", s, 1e11)?,
-            None => law::johnson_cook(&c.johnson_cook)?,
+            None => process::johnson_cook(&c.johnson_cook)?,
         };
         let a_e = effective_depth(parameters, loads)?;
         let chip = match p.max_uncut_chip_thickness {
             Some(h) => check_range("max_uncut_chip_thickness_m", h, 0.0, 1e-4)?,
-            None => law::max_uncut_chip_thickness(
+            None => process::max_uncut_chip_thickness(
                 p.grit_spacing,
                 p.work_speed,
                 p.cutting_speed,
@@ -566,11 +567,10 @@ impl WheelModel {
         Ok(ContactSettings {
             normal_force: loads.normal_force * self.slice.width,
             force_ratio: force_ratio(loads)?,
-            yield_stress,
+            law: law::ShawLaw::new(yield_stress, force_ratio(loads)?, c.shaw_factor),
             effective_depth: a_e,
             max_uncut_chip_thickness: chip,
             cutting_arc: c.cutting_arc,
-            shaw_factor: c.shaw_factor,
             peak_depth: c.peak_depth,
             tolerance: parameters.solver.tolerance,
             max_iterations: 2000,
@@ -655,7 +655,7 @@ impl WheelModel {
         let mut overloaded = false;
         for k in 0..grits.len() {
             if forces[k] > 0.0 {
-                overloaded |= law::tip_overloaded(penetrations[k], self.candidates[k].sharpness);
+                overloaded |= settings.law.overloaded(penetrations[k], self.candidates[k].sharpness);
                 contacts.push(GritContact {
                     candidate: k,
                     z: peaks.z[k],
@@ -775,7 +775,7 @@ pub fn effective_depth(parameters: &ModelParameters, loads: &Loads) -> Result<f6
     let p = &parameters.process;
     let a_e = if p.use_machine_stiffness {
         check_positive("machine_stiffness_n_per_m2", p.machine_stiffness, 1e15)?;
-        law::effective_depth(loads.set_depth, loads.normal_force, p.machine_stiffness)
+        process::effective_depth(loads.set_depth, loads.normal_force, p.machine_stiffness)
     } else {
         loads.set_depth
     };

@@ -11,9 +11,9 @@
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use super::law::{tip_overloaded, ShawLaw};
+use super::law::{GritLaw, ShawLaw};
 use crate::error::{Error, Result};
-use crate::parameters::{CuttingArcReading, PeakDepthReading, ShawFactorReading};
+use crate::parameters::{CuttingArcReading, PeakDepthReading};
 
 /// A surface grit that may touch the workpiece.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -71,16 +71,15 @@ pub struct ContactSettings {
     pub normal_force: f64,
     /// mu = F_t' / F_n' (Eq. 19) [-].
     pub force_ratio: f64,
-    /// sigma_y [Pa].
-    pub yield_stress: f64,
     /// a_e [m].
     pub effective_depth: f64,
     /// h_cu,MAX [m].
     pub max_uncut_chip_thickness: f64,
     /// Which grits take part on the A-B side.
     pub cutting_arc: CuttingArcReading,
-    /// How mu enters Shaw's law (Eq. 21).
-    pub shaw_factor: ShawFactorReading,
+    /// The grit law of this load case: Shaw's (Eq. 21) with sigma_y, mu and the reading of
+    /// its factor.
+    pub law: ShawLaw,
     /// Which y_p,MAX enters Eq. 16.
     pub peak_depth: PeakDepthReading,
     /// Relative change of the grit forces at which the iteration stops [-].
@@ -304,7 +303,7 @@ pub fn solve_from(
     #[allow(clippy::needless_range_loop)]
     for j in 0..n {
         if reaction.forces[j] > 0.0 {
-            overloaded |= tip_overloaded(reaction.penetrations[j], candidates[j].sharpness);
+            overloaded |= settings.law.overloaded(reaction.penetrations[j], candidates[j].sharpness);
             contacts.push(GritContact {
                 candidate: j,
                 z: peaks.z[j],
@@ -393,8 +392,6 @@ pub struct ContactArc<'a> {
     candidates: &'a [Candidate],
     peaks: &'a Peaks,
     settings: &'a ContactSettings,
-    /// The grit law of these settings.
-    law: ShawLaw,
     /// Candidates on the finished side (z <= 0).
     finished: Vec<usize>,
     /// Candidates on the cutting arc (z > 0).
@@ -419,7 +416,6 @@ impl<'a> ContactArc<'a> {
             candidates,
             peaks,
             settings,
-            law: ShawLaw::new(settings.yield_stress, settings.force_ratio, settings.shaw_factor),
             finished,
             cutting,
             deepest_level: peaks.y[deepest],
@@ -443,7 +439,7 @@ impl<'a> ContactArc<'a> {
 
     /// The grit law of these settings.
     pub fn law(&self) -> &ShawLaw {
-        &self.law
+        &self.settings.law
     }
 
     /// Loaded level of the deepest finished-side peak [m].
@@ -478,7 +474,7 @@ impl<'a> ContactArc<'a> {
         // The largest y_p over the finished-side grits in contact (for that reading of Eq. 16).
         let mut largest_depth = f64::NEG_INFINITY;
         for &i in &self.finished {
-            let (f, delta) = self.law.yielding_force(
+            let (f, delta) = self.settings.law.yielding_force(
                 self.peaks.free_y[i] - face,
                 self.peaks.self_compliance[i],
                 self.candidates[i].sharpness,
@@ -515,7 +511,7 @@ impl<'a> ContactArc<'a> {
                     0.0
                 };
                 let delta = base(k) + chip;
-                (self.law.force(delta, self.candidates[k].sharpness).min(capacity), delta)
+                (self.settings.law.force(delta, self.candidates[k].sharpness).min(capacity), delta)
             } else {
                 (0.0, 0.0)
             };
@@ -667,11 +663,10 @@ mod tests {
         ContactSettings {
             normal_force: force,
             force_ratio: 0.5,
-            yield_stress: 810e6,
             effective_depth: 10e-6,
             max_uncut_chip_thickness: 0.4e-6,
             cutting_arc: CuttingArcReading::DeepestTip,
-            shaw_factor: ShawFactorReading::SineAsPrinted,
+            law: ShawLaw::new(810e6, 0.5, crate::parameters::ShawFactorReading::SineAsPrinted),
             peak_depth: PeakDepthReading::DeepestGrit,
             tolerance: 1e-9,
             max_iterations: 500,
@@ -810,7 +805,7 @@ mod tests {
             state.iterations
         );
         let c = state.contacts.iter().find(|c| c.candidate == loose).expect("in contact");
-        let law = ShawLaw::new(s.yield_stress, s.force_ratio, s.shaw_factor);
+        let law = s.law;
         let delta = grits[loose].peak.y - lift * c.force - state.face;
         assert!(
             (law.force(delta, 29e-6) / c.force - 1.0).abs() < 1e-6,

@@ -1,14 +1,15 @@
-//! The single-grit contact law and the process relations it needs (paper Eqs. 5, 17-24, 27).
+//! The single-grit contact law (paper Eqs. 17, 21): Shaw's hardness analogy on a spherical
+//! cutting edge. The process relations it is fed from (Eqs. 5, 18, 23, 24, 27) are in
+//! [`crate::process`].
 
-use crate::error::{check_positive, check_range, Result};
-use crate::parameters::{JohnsonCookState, ShawFactorReading};
+use crate::parameters::ShawFactorReading;
 
 /// Shaw's hardness analogy with a viscoplastic workpiece (paper Eq. 21): the normal reaction
 /// on a spherical cutting edge of radius rho_s that penetrates delta,
 /// f_c = 3 sigma_y pi a^2 phi(mu), with a^2 = rho_s^2 sin^2(arccos((rho_s - delta)/rho_s))
 /// = 2 rho_s delta - delta^2 and phi = sin(arctan mu) as printed or cos(arctan mu)
 /// ([`ShawFactorReading`]) [N]. Zero for delta <= 0; beyond delta = rho_s the contact radius
-/// stays rho_s (the tip model no longer holds: see [`tip_overloaded`]).
+/// stays rho_s (the tip model no longer holds: see [`GritLaw::overloaded`]).
 pub fn shaw_force(
     delta: f64,
     sharpness: f64,
@@ -17,6 +18,23 @@ pub fn shaw_force(
     reading: ShawFactorReading,
 ) -> f64 {
     ShawLaw::new(yield_stress, force_ratio, reading).force(delta, sharpness)
+}
+
+/// A single-grit contact law: everything the contact iteration, the explicit solver's
+/// contact load and the overload warning ask of a grit. The contact settings carry the law of
+/// their load case ([`crate::contact::equilibrium::ContactSettings::law`]); another law is
+/// another implementation of this trait there (docs/ARCHITECTURE.md).
+pub trait GritLaw {
+    /// Normal reaction of a tip of radius rho_s = `sharpness` that penetrates delta [N];
+    /// zero for delta <= 0 and non-decreasing in delta.
+    fn force(&self, delta: f64, sharpness: f64) -> f64;
+    /// d force / d delta [N/m].
+    fn stiffness(&self, delta: f64, sharpness: f64) -> f64;
+    /// Whether delta is beyond what the law models (its force is then capped: a warning).
+    fn overloaded(&self, delta: f64, sharpness: f64) -> bool;
+    /// The force and penetration of a tip that its own force lifts: f = force(delta_0 - c f)
+    /// for a free penetration delta_0 and a self-compliance c >= 0 [m/N] [N, m].
+    fn yielding_force(&self, free_penetration: f64, self_compliance: f64, sharpness: f64) -> (f64, f64);
 }
 
 /// [`shaw_force`] with the factors of one load case evaluated once (the contact iteration
@@ -39,10 +57,12 @@ impl ShawLaw {
         };
         Self { scale: 3.0 * yield_stress * std::f64::consts::PI, factor }
     }
+}
 
+impl GritLaw for ShawLaw {
     /// d f_c / d delta [N/m]: 6 sigma_y pi (rho_s - delta) phi(mu) inside the tip, 0 beyond it
     /// and out of contact.
-    pub fn stiffness(&self, delta: f64, sharpness: f64) -> f64 {
+    fn stiffness(&self, delta: f64, sharpness: f64) -> f64 {
         if delta <= 0.0 || delta >= sharpness {
             return 0.0;
         }
@@ -51,7 +71,7 @@ impl ShawLaw {
 
     /// f_c for penetration delta of a tip of radius rho_s = `sharpness` [N].
     #[inline]
-    pub fn force(&self, delta: f64, sharpness: f64) -> f64 {
+    fn force(&self, delta: f64, sharpness: f64) -> f64 {
         if delta <= 0.0 {
             return 0.0;
         }
@@ -68,7 +88,7 @@ impl ShawLaw {
     /// 4 S c delta_0)); beyond delta = rho_s the force is the cap and delta = delta_0 - c f.
     /// With c = 0 it is ([`ShawLaw::force`] (delta_0), delta_0) [N, m].
     #[inline]
-    pub fn yielding_force(&self, free_penetration: f64, self_compliance: f64, sharpness: f64) -> (f64, f64) {
+    fn yielding_force(&self, free_penetration: f64, self_compliance: f64, sharpness: f64) -> (f64, f64) {
         if free_penetration <= 0.0 {
             return (0.0, free_penetration);
         }
@@ -84,53 +104,11 @@ impl ShawLaw {
         let delta = 2.0 * free_penetration / (b + (b * b - 4.0 * sc * free_penetration).max(0.0).sqrt());
         (self.force(delta, sharpness), delta)
     }
-}
 
-/// Whether a penetration exceeds the spherical tip (delta > rho_s): the force is then capped
-/// and a warning is due.
-pub fn tip_overloaded(delta: f64, sharpness: f64) -> bool {
-    delta > sharpness
-}
-
-/// Johnson-Cook effective yield stress (paper Eq. 27, tool-steel constants as printed, m = 1)
-/// [Pa]: [1860 + 477 eps^0.18] [1 + 0.012 ln(rate / rate_0)] [1 - (T - 280)/(1763 - 280)] MPa.
-pub fn johnson_cook(state: &JohnsonCookState) -> Result<f64> {
-    check_range("plastic_strain", state.plastic_strain, 0.0, 100.0)?;
-    check_positive("strain_rate_per_s", state.strain_rate, 1e12)?;
-    check_positive("reference_strain_rate_per_s", state.reference_strain_rate, 1e12)?;
-    check_range("temperature_k", state.temperature, 280.0, 1763.0)?;
-    let hardening = 1860.0 + 477.0 * state.plastic_strain.powf(0.18);
-    let rate = 1.0 + 0.012 * (state.strain_rate / state.reference_strain_rate).ln();
-    let thermal = 1.0 - (state.temperature - 280.0) / (1763.0 - 280.0);
-    Ok(hardening * rate * thermal * 1e6)
-}
-
-/// Effective depth of cut a_e = a - F_n' / k_m (paper Eq. 24) [m].
-pub fn effective_depth(set_depth: f64, normal_force: f64, machine_stiffness: f64) -> f64 {
-    set_depth - normal_force / machine_stiffness
-}
-
-/// Geometric contact length l_g = sqrt(d_s a_e) (paper Eq. 5) [m].
-pub fn geometric_contact_length(wheel_diameter: f64, effective_depth: f64) -> f64 {
-    (wheel_diameter * effective_depth.max(0.0)).sqrt()
-}
-
-/// Maximum uncut chip thickness h_cu,MAX = 2 L (v_w / v_s) sqrt(a_e / d_s) (paper Eq. 18) [m].
-pub fn max_uncut_chip_thickness(
-    grit_spacing: f64,
-    work_speed: f64,
-    cutting_speed: f64,
-    effective_depth: f64,
-    wheel_diameter: f64,
-) -> f64 {
-    2.0 * grit_spacing * work_speed / cutting_speed * (effective_depth.max(0.0) / wheel_diameter).sqrt()
-}
-
-/// Angular speed of the wheel omega = pi N_s / 30 with N_s = 60 v_s / (pi d_s) (paper Eq. 23),
-/// i.e. 2 v_s / d_s [rad/s].
-pub fn wheel_angular_speed(cutting_speed: f64, wheel_diameter: f64) -> f64 {
-    let rpm = 60.0 * cutting_speed / (std::f64::consts::PI * wheel_diameter);
-    std::f64::consts::PI * rpm / 30.0
+    /// Beyond the spherical tip (delta > rho_s).
+    fn overloaded(&self, delta: f64, sharpness: f64) -> bool {
+        delta > sharpness
+    }
 }
 
 #[cfg(test)]
@@ -165,7 +143,8 @@ mod tests {
         assert_eq!(shaw_force(-1e-6, 29e-6, 810e6, 0.5, SINE), 0.0);
         let at_tip = shaw_force(29e-6, 29e-6, 810e6, 0.5, SINE);
         assert_eq!(shaw_force(40e-6, 29e-6, 810e6, 0.5, SINE), at_tip);
-        assert!(tip_overloaded(40e-6, 29e-6) && !tip_overloaded(20e-6, 29e-6));
+        let law = ShawLaw::new(810e6, 0.5, SINE);
+        assert!(law.overloaded(40e-6, 29e-6) && !law.overloaded(20e-6, 29e-6));
     }
 
     #[test]
@@ -201,38 +180,5 @@ mod tests {
             let exact = ShawLaw::new(s, mu, SINE).stiffness(delta, rho);
             assert!((numeric / exact - 1.0).abs() < 1e-6, "{delta}: {numeric} vs {exact}");
         }
-    }
-
-    #[test]
-    fn johnson_cook_at_room_temperature_and_reference_rate_is_the_hardening_term() {
-        let state = JohnsonCookState {
-            plastic_strain: 1.0,
-            strain_rate: 1.0,
-            reference_strain_rate: 1.0,
-            temperature: 280.0,
-        };
-        assert!((johnson_cook(&state).unwrap() - 2337e6).abs() < 1.0);
-        let hot = JohnsonCookState { temperature: 1763.0, ..state };
-        assert!(johnson_cook(&hot).unwrap().abs() < 1e-6);
-    }
-
-    #[test]
-    fn geometric_length_with_machine_stiffness_reproduces_table_3() {
-        // A46I8V-C-10: a = 10 um, F_n' = 4.2 N/mm, k_m = 2.2 N/(mm um): l_g = 1.56 mm.
-        let a_e = effective_depth(10e-6, 4.2e3, 2.2e9);
-        let l_g = geometric_contact_length(0.3, a_e);
-        assert!((l_g - 1.56e-3).abs() < 0.01e-3, "{l_g}");
-    }
-
-    #[test]
-    fn eq18_gives_the_table_1_chip_thickness_with_the_mean_grit_spacing() {
-        // A46I8V-M-10: a_e = 5.77 um, L = 2.1 mm -> about 0.39 um (Table 1).
-        let h = max_uncut_chip_thickness(2.1e-3, 0.5, 24.0, 5.77e-6, 0.3);
-        assert!((h - 0.385e-6).abs() < 0.01e-6, "{h}");
-    }
-
-    #[test]
-    fn wheel_speed_is_twice_the_cutting_speed_over_the_diameter() {
-        assert!((wheel_angular_speed(24.0, 0.3) - 160.0).abs() < 1e-9);
     }
 }

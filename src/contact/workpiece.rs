@@ -7,7 +7,7 @@
 use nalgebra::Vector3;
 
 use super::equilibrium::{Candidate, ContactArc, ContactSettings, Peaks};
-use super::law::ShawLaw;
+use super::law::GritLaw;
 use crate::body::{add_offset_force, offset_displacement, DOFS_PER_ELEMENT};
 use crate::solvers::ExternalLoad;
 
@@ -105,7 +105,7 @@ impl ExternalLoad for WorkpieceLoad<'_> {
         self.time += dt;
         self.update_peaks(displacement);
         let s = self.settings;
-        let law = ShawLaw::new(s.yield_stress, s.force_ratio, s.shaw_factor);
+        let law = s.law;
         let carried = match ContactArc::new(self.candidates, &self.peaks, &s) {
             Ok(arc) => arc.evaluate(self.face, &mut self.forces, &mut self.penetrations),
             Err(_) => {
