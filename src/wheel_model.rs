@@ -405,7 +405,7 @@ impl DressedWheel {
         body.distribute_mass(self.properties.density * slice.volume());
         let dressing = DressingOutcome { grits, ..self.dressing.clone() };
         Ok(Self {
-            properties: self.properties.clone(),
+            properties: self.properties,
             slice,
             body,
             dressing,
