@@ -30,6 +30,11 @@ pub enum Error {
         /// What is allowed there.
         allowed: String,
     },
+    /// A call that breaks the library's contract: the caller's mistake, not the model's or the
+    /// user's input (arguments of mismatched lengths, a packing given for other parameters, a
+    /// body with floating elements, ...).
+    #[error("usage: {0}")]
+    Usage(String),
     /// A model that cannot be solved (singular stiffness, no convergence, ...).
     #[error("solver: {0}")]
     Solver(String),

@@ -183,7 +183,7 @@ pub fn ensemble_outputs(
     results: &[WheelResult],
 ) -> Result<ContactOutputs> {
     if results.is_empty() {
-        return Err(Error::Solver("no wheel results to summarise".into()));
+        return Err(Error::Usage("no wheel results to summarise".into()));
     }
     let a_e = effective_depth(parameters, loads)?;
     Ok(summarise(parameters, loads, a_e, results))

@@ -325,7 +325,7 @@ impl DressedWheel {
     /// the packing was made from other wheel, geometry or packing parameters.
     pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
         if !packed.serves(parameters) {
-            return Err(Error::Solver(
+            return Err(Error::Usage(
                 "the packing was made from other wheel, geometry or packing parameters".into(),
             ));
         }

@@ -15,7 +15,7 @@ pub fn displacement_gradient(
     displacements: &[Vector3<f64>],
 ) -> Result<Matrix3<f64>> {
     if points.len() != displacements.len() || points.len() < 4 {
-        return Err(Error::Solver(format!(
+        return Err(Error::Usage(format!(
             "strain fit needs at least 4 points with one displacement each ({} points, {} displacements)",
             points.len(),
             displacements.len()
@@ -52,7 +52,7 @@ impl MonotoneCubic {
     pub fn new(xs: &[f64], ys: &[f64]) -> Result<Self> {
         let n = xs.len();
         if n < 2 || ys.len() != n {
-            return Err(Error::Solver(format!(
+            return Err(Error::Usage(format!(
                 "interpolation needs at least 2 points with one value each ({n} abscissae, {} values)",
                 ys.len()
             )));

@@ -185,7 +185,7 @@ pub fn solve_from(
 ) -> Result<Equilibrium> {
     let n = candidates.len();
     if initial.len() != n || !initial.iter().all(|f| f.is_finite() && *f >= 0.0) {
-        return Err(Error::Solver(format!(
+        return Err(Error::Usage(format!(
             "initial grit forces: {} finite values >= 0 expected, one per candidate ({n})",
             initial.len()
         )));

@@ -52,7 +52,7 @@ pub(crate) fn check_no_floating(body: &Body) -> Result<()> {
     let floating = reached.iter().filter(|&&r| !r).count();
     if floating > 0 {
         let first = reached.iter().position(|&r| !r).unwrap_or(0);
-        return Err(Error::Solver(format!(
+        return Err(Error::Usage(format!(
             "singular stiffness: {floating} element(s) (first: {first}) are not tied to a \
              clamped element by beams; call Body::remove_floating first"
         )));

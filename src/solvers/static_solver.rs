@@ -669,7 +669,7 @@ mod tests {
         assert!(solver.solve(&[1.0; 7]).is_err());
         assert!(solver.stiffness_times(&[0.0; 3]).is_err());
         body.beams.remove(50);
-        assert!(matches!(StaticSolver::new(&body), Err(Error::Solver(_))));
+        assert!(matches!(StaticSolver::new(&body), Err(Error::Usage(_))));
         body.masses.pop();
         assert!(StaticSolver::new(&body).is_err());
     }
