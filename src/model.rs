@@ -163,7 +163,7 @@ impl ContactModel {
 }
 
 /// The seeds of the ensemble's wheels: wheel k from `packing.seed + k`; checks the size.
-pub fn ensemble_seeds(parameters: &ModelParameters) -> Result<Vec<u64>> {
+pub(crate) fn ensemble_seeds(parameters: &ModelParameters) -> Result<Vec<u64>> {
     let n = parameters.ensemble.wheels;
     if !(1..=MAX_WHEELS).contains(&n) {
         return Err(Error::OutOfRange {
@@ -177,7 +177,7 @@ pub fn ensemble_seeds(parameters: &ModelParameters) -> Result<Vec<u64>> {
 
 /// The ensemble outputs for `loads` from the results of its wheels, in wheel order (what
 /// [`ContactModel::solve`] returns, for wheels solved elsewhere).
-pub fn ensemble_outputs(
+pub(crate) fn ensemble_outputs(
     parameters: &ModelParameters,
     loads: &Loads,
     results: &[WheelResult],
