@@ -68,15 +68,20 @@ fn main() {
         .into_par_iter()
         .flat_map(|seed| {
             let mut out = Vec::new();
-            let (p0, _) = validation::parameters_for_case(&cases[0]).unwrap();
-            let packed = PackedWheel::pack(&p0, seed).unwrap();
+            // The whole chord, whatever the model's default length.
+            let whole_chord = |case| {
+                let (mut p, loads) = validation::parameters_for_case(case).unwrap();
+                p.geometry.slice_length = None;
+                (p, loads)
+            };
+            let packed = PackedWheel::pack(&whole_chord(&cases[0]).0, seed).unwrap();
             for dressing in ['C', 'M', 'F'] {
                 let group: Vec<_> = cases.iter().filter(|c| c.dressing == dressing).collect();
-                let (p, _) = validation::parameters_for_case(group[0]).unwrap();
+                let (p, _) = whole_chord(group[0]);
                 let dressed = DressedWheel::from_packing(&p, &packed).unwrap();
                 let mut whole = WheelModel::from_dressed(&p, seed, dressed.clone()).unwrap();
                 for case in &group {
-                    let (p, loads) = validation::parameters_for_case(case).unwrap();
+                    let (p, loads) = whole_chord(case);
                     out.push(state_line(&case.name, seed, "whole", whole.solve(&p, &loads)));
                 }
                 for &l in &half_lengths {
@@ -111,7 +116,7 @@ fn main() {
                             whole.spin_deflection
                         ));
                         for case in &group {
-                            let (p, loads) = validation::parameters_for_case(case).unwrap();
+                            let (p, loads) = whole_chord(case);
                             out.push(state_line(&case.name, seed, &name, cut.solve(&p, &loads)));
                         }
                     }
