@@ -27,8 +27,9 @@ fn static_surface_density_matches_malkins_law_for_every_given_bond_fracture_dept
         let d_g = wheel.properties.mean_grain_diameter;
         let d_b = case.bond_fracture_depth.unwrap();
         let expected = theoretical_grain_density(wheel.properties.volume_fraction, d_g) * (d_g - d_b) / d_g;
-        // The whole arc but 2 mm at each end, where the cutting plane meets the surface.
-        let half = wheel.slice.half_chord() - 2e-3;
+        // The whole modelled arc but 2 mm at each end of the chord, where the cutting plane
+        // meets the surface, or 1 mm at each end plane of a slice cut along z.
+        let half = (wheel.slice.half_chord() - 2e-3).min(wheel.slice.half_length - 1e-3);
         let density = wheels
             .iter()
             .map(|w| surface_density(&w.dressing.grits, w.slice.frame(), w.slice.width, half))
