@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::parameters::{Loads, ModelParameters, SolverKind};
 use crate::process::geometric_contact_length;
-use crate::wheel_model::{effective_depth, WheelModel, WheelResult};
+use crate::wheel_model::{effective_depth, PackedWheel, WheelModel, WheelResult};
 
 /// Number of points of the contact-pressure profile along z.
 pub const PRESSURE_PROFILE_POINTS: usize = 20;
@@ -109,17 +109,63 @@ impl ContactModel {
         progress: &(dyn Fn(&WheelBuilt) + Sync),
     ) -> Result<Self> {
         let seeds = ensemble_seeds(parameters)?;
-        let done = std::sync::atomic::AtomicUsize::new(0);
-        let wheels = seeds
+        Self::assemble(parameters, &seeds, progress, &|k| WheelModel::build(parameters, seeds[k]))
+    }
+
+    /// The packed wheels of the ensemble of `parameters` (wheel k from seed `packing.seed +
+    /// k`), in parallel, through the disk cache: what the ensembles of one wheel with other
+    /// dressings, process or contact parameters share ([`ContactModel::from_packings`]).
+    /// `progress` is told each seed as its packing is ready.
+    pub fn pack(parameters: &ModelParameters, progress: &(dyn Fn(u64) + Sync)) -> Result<Vec<PackedWheel>> {
+        ensemble_seeds(parameters)?
             .par_iter()
             .map(|&seed| {
+                let packed = PackedWheel::pack(parameters, seed)?;
+                progress(seed);
+                Ok(packed)
+            })
+            .collect()
+    }
+
+    /// [`ContactModel::build_with_progress`] from the packings of [`ContactModel::pack`] (made
+    /// from the same wheel, geometry and packing parameters and ensemble size): calibrates,
+    /// dresses and factors each; the same model, bit for bit, as a build from scratch.
+    pub fn from_packings(
+        parameters: &ModelParameters,
+        packings: &[PackedWheel],
+        progress: &(dyn Fn(&WheelBuilt) + Sync),
+    ) -> Result<Self> {
+        let seeds = ensemble_seeds(parameters)?;
+        let matches = packings.len() == seeds.len() && packings.iter().zip(&seeds).all(|(p, s)| p.seed == *s);
+        if !matches {
+            return Err(Error::Usage(format!(
+                "{} packings given for an ensemble of {} wheels from seed {}: one per wheel, in seed order",
+                packings.len(),
+                seeds.len(),
+                parameters.packing.seed
+            )));
+        }
+        Self::assemble(parameters, &seeds, progress, &|k| WheelModel::from_packing(parameters, &packings[k]))
+    }
+
+    /// Builds wheel k of `seeds` with `build`, in parallel, and frees its factor.
+    fn assemble(
+        parameters: &ModelParameters,
+        seeds: &[u64],
+        progress: &(dyn Fn(&WheelBuilt) + Sync),
+        build: &(dyn Fn(usize) -> Result<WheelModel> + Sync),
+    ) -> Result<Self> {
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let wheels = (0..seeds.len())
+            .into_par_iter()
+            .map(|k| {
                 let start = std::time::Instant::now();
-                let mut wheel = WheelModel::build(parameters, seed)?;
+                let mut wheel = build(k)?;
                 // The balanced states need the window's columns only: an ensemble holds no
                 // factor, so that its memory does not grow with a factor per wheel.
                 wheel.release_factor();
                 progress(&WheelBuilt {
-                    seed,
+                    seed: seeds[k],
                     built: done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1,
                     total: seeds.len(),
                     seconds: start.elapsed().as_secs_f64(),
@@ -163,7 +209,7 @@ impl ContactModel {
 }
 
 /// The seeds of the ensemble's wheels: wheel k from `packing.seed + k`; checks the size.
-pub(crate) fn ensemble_seeds(parameters: &ModelParameters) -> Result<Vec<u64>> {
+fn ensemble_seeds(parameters: &ModelParameters) -> Result<Vec<u64>> {
     let n = parameters.ensemble.wheels;
     if !(1..=MAX_WHEELS).contains(&n) {
         return Err(Error::OutOfRange {
@@ -176,8 +222,8 @@ pub(crate) fn ensemble_seeds(parameters: &ModelParameters) -> Result<Vec<u64>> {
 }
 
 /// The ensemble outputs for `loads` from the results of its wheels, in wheel order (what
-/// [`ContactModel::solve`] returns, for wheels solved elsewhere).
-pub(crate) fn ensemble_outputs(
+/// [`ContactModel::solve`] returns).
+fn ensemble_outputs(
     parameters: &ModelParameters,
     loads: &Loads,
     results: &[WheelResult],

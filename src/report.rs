@@ -5,14 +5,14 @@
 use serde::{Deserialize, Serialize};
 
 use crate::baselines::{contact_modulus, rowe_qi_contact_length};
-use crate::error::Result;
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
-use crate::model::{ensemble_outputs, ensemble_seeds, ContactOutputs};
+use crate::error::Result;
+
+use crate::model::{ContactModel, ContactOutputs};
 use crate::parameters::{Loads, ModelParameters};
 use crate::validation::{self, ValidationCase};
 use crate::wheel::properties::WheelProperties;
-use crate::wheel_model::{PackedWheel, WheelModel, WheelResult};
 
 /// One row of the validation table, in the paper's units (the JSON of `grindcontact validate`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -145,12 +145,12 @@ pub fn run_validation(wheels: u32, progress: &(dyn Fn(usize, usize, &str) + Sync
     run_cases(&validation::validation_cases()?, wheels, progress)
 }
 
-/// Runs `cases` as [`run_validation`] does. Each wheel of an ensemble is packed once per
-/// designation and seed and dressed for each dressing (the packing does not depend on the
-/// dressing), so a wheel is the same as [`crate::model::ContactModel::build`] makes it; the (designation,
-/// seed) tasks run in parallel and the rows do not depend on the thread count. `progress` is
-/// told (tasks done, tasks, the task) as each (designation, seed) task ends, from the threads
-/// that run them.
+/// Runs `cases` as [`run_validation`] does, through the library's ensemble: per
+/// designation, the wheels are packed once ([`ContactModel::pack`]) and each dressing's
+/// ensemble is built from those packings ([`ContactModel::from_packings`]), so a wheel is the
+/// same as [`ContactModel::build`] makes it and the rows do not depend on the thread count.
+/// `progress` is told (steps done, steps, the step) as each packing and each wheel is ready,
+/// from the threads that make them.
 pub fn run_cases(
     cases: &[ValidationCase],
     wheels: u32,
@@ -164,41 +164,27 @@ pub fn run_cases(
             None => designations.push(vec![group]),
         }
     }
-    let mut tasks: Vec<(usize, u64)> = Vec::new();
-    for (d, groups) in designations.iter().enumerate() {
+    let mut steps = 0;
+    for groups in &designations {
         let (parameters, _) = case_inputs(&groups[0][0], wheels)?;
-        tasks.extend(ensemble_seeds(&parameters)?.into_iter().map(|seed| (d, seed)));
+        steps += parameters.ensemble.wheels as usize * (1 + groups.len());
     }
-    // Per task: the wheel's result for every case of its designation, in case order.
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let results: Vec<Vec<WheelResult>> = tasks
-        .par_iter()
-        .map(|&(d, seed)| {
-            let (first, _) = case_inputs(&designations[d][0][0], wheels)?;
-            let packed = PackedWheel::pack(&first, seed)?;
-            let mut out = Vec::new();
-            for group in &designations[d] {
-                let (parameters, _) = case_inputs(&group[0], wheels)?;
-                let mut wheel = WheelModel::from_packing(&parameters, &packed)?;
-                for case in group {
-                    let (_, loads) = case_inputs(case, wheels)?;
-                    out.push(wheel.solve(&parameters, &loads)?);
-                }
-            }
-            let finished = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            progress(finished, tasks.len(), &format!("{} seed {seed}", designations[d][0][0].wheel));
-            Ok(out)
-        })
-        .collect::<Result<_>>()?;
+    let done = AtomicUsize::new(0);
+    let tell = |what: String| progress(done.fetch_add(1, Ordering::Relaxed) + 1, steps, &what);
     let mut rows = Vec::new();
-    for (d, groups) in designations.iter().enumerate() {
-        let mine: Vec<&Vec<WheelResult>> =
-            tasks.iter().zip(&results).filter(|((t, _), _)| *t == d).map(|(_, r)| r).collect();
-        for (k, case) in groups.iter().flatten().enumerate() {
-            let (parameters, loads) = case_inputs(case, wheels)?;
-            let ensemble: Vec<WheelResult> = mine.iter().map(|r| r[k].clone()).collect();
-            let outputs = ensemble_outputs(&parameters, &loads, &ensemble)?;
-            rows.push(case_row(case, &parameters, &outputs)?);
+    for groups in &designations {
+        let (first, _) = case_inputs(&groups[0][0], wheels)?;
+        let name = &groups[0][0].wheel;
+        let packings = ContactModel::pack(&first, &|seed| tell(format!("{name} seed {seed} packed")))?;
+        for group in groups {
+            let (parameters, _) = case_inputs(&group[0], wheels)?;
+            let mut model = ContactModel::from_packings(&parameters, &packings, &|w| {
+                tell(format!("{name} {} seed {} built", group[0].dressing, w.seed))
+            })?;
+            for case in group {
+                let (_, loads) = case_inputs(case, wheels)?;
+                rows.push(case_row(case, &parameters, &model.solve(&loads)?)?);
+            }
         }
     }
     // Rows in the order of `cases`.

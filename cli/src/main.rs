@@ -360,7 +360,7 @@ fn run(command: Command) -> Result<(), String> {
                     let bar = ProgressBar::new(0);
                     bar.set_style(
                         ProgressStyle::with_template(
-                            "{bar:40} {pos}/{len} wheels {elapsed} (eta {eta}) {msg}",
+                            "{bar:40} {pos}/{len} packings and wheels {elapsed} (eta {eta}) {msg}",
                         )
                         .map_err(|e| e.to_string())?,
                     );
