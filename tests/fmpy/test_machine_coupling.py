@@ -101,9 +101,21 @@ def test_steady_pass_equals_grinding_contact_alone_at_the_same_loads(system, run
     structure, _, value = system
     series = runs[0]
     steady = next(p for p in pass_table if p.number == value("infeedPasses") - 1)
-    # After the spark-in a pass removes the infeed: a_e = a, F_n' = K_g a, x = F_n'/k_m.
+    # The infeed passes, springs in series (docs/MACHINE.md M6, M7): pass p meets the stock
+    # s_p (its infeed plus what the last pass left in the deflections), cuts d_p = s_p (1 - r_p)
+    # and leaves r_p s_p, r_p = K_g / (K_g + k_e) with the pass's own contact compliance. So
+    # the last infeed pass is short of a by about a r^n: 1.5% with 14 passes here.
     a, k_g = value("infeedDepth"), force_model(value).grinding_stiffness
-    assert steady.depth == pytest.approx(a, rel=0.01)
+    k_m = value("machineStiffness")
+    stock, predicted = a, None
+    for p in sorted((p for p in pass_table if p.number < value("infeedPasses")), key=lambda p: p.number):
+        r = analysis.spark_out_ratio_constant(1 / p.contact_compliance, k_m, k_g)
+        predicted = stock * (1 - r)
+        stock = r * stock + a
+    assert len([p for p in pass_table if p.number < value("infeedPasses")]) == value("infeedPasses")
+    assert steady.depth < a
+    # Measured 2026-12-16: 9.8502e-6 m against 9.8607e-6 m predicted (0.1%), infeed 1e-5 m.
+    assert steady.depth == pytest.approx(predicted, rel=0.005)
     assert steady.normal_force == pytest.approx(k_g * steady.depth, rel=1e-9)
     assert steady.deflection == pytest.approx(steady.normal_force / value("machineStiffness"), rel=0.01)
 
