@@ -227,21 +227,32 @@ impl Instance {
     }
 
     /// Builds the ensemble. With logSolver on, each wheel is logged as it is built: the build
-    /// runs on a thread of its own and this, the host's thread, makes the logger calls.
+    /// runs as a job on the rayon pool that builds the wheels anyway (no thread of its own per
+    /// build; a panic comes back as an error), and this, the host's thread, makes the logger
+    /// calls.
     fn build_model(&self) -> grinding_contact::Result<ContactModel> {
         if !self.enabled[category::SOLVER] {
             return ContactModel::build(&self.parameters);
         }
-        let (sender, receiver) = std::sync::mpsc::channel::<WheelBuilt>();
-        std::thread::scope(|scope| {
-            let parameters = &self.parameters;
-            let builder = scope.spawn(move || {
-                ContactModel::build_with_progress(parameters, &|w| {
-                    let _ = sender.send(*w);
+        enum Message {
+            Wheel(WheelBuilt),
+            Done(Box<grinding_contact::Result<ContactModel>>),
+        }
+        let (sender, receiver) = std::sync::mpsc::channel::<Message>();
+        let parameters = self.parameters.clone();
+        rayon::spawn(move || {
+            let progress = sender.clone();
+            let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                ContactModel::build_with_progress(&parameters, &|w| {
+                    let _ = progress.send(Message::Wheel(*w));
                 })
-            });
-            for w in receiver {
-                self.log(
+            }))
+            .unwrap_or_else(|_| Err(grinding_contact::Error::Solver("the model build panicked".into())));
+            let _ = sender.send(Message::Done(Box::new(built)));
+        });
+        for message in receiver {
+            match message {
+                Message::Wheel(w) => self.log(
                     status::OK,
                     category::SOLVER,
                     &format!(
@@ -252,12 +263,11 @@ impl Instance {
                         w.seconds,
                         if w.packing_from_cache { ", packing from the cache" } else { "" }
                     ),
-                );
+                ),
+                Message::Done(built) => return *built,
             }
-            builder
-                .join()
-                .unwrap_or_else(|_| Err(grinding_contact::Error::Solver("the model build panicked".into())))
-        })
+        }
+        Err(grinding_contact::Error::Solver("the model build ended without a result".into()))
     }
 
     /// fmi2SetDebugLogging.
