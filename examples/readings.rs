@@ -3,8 +3,8 @@
 //! cargo run --release --example readings [wheels]
 use grinding_contact::contact::equilibrium::{self, RigidWheel};
 use grinding_contact::parameters::{CuttingArcReading, FractureAmplitudeRule};
+use grinding_contact::pipeline::WheelModel;
 use grinding_contact::validation;
-use grinding_contact::wheel_model::WheelModel;
 use rayon::prelude::*;
 
 fn main() {

@@ -7,8 +7,8 @@
 //! cargo run --release --example slice_cut -- FIRST_SEED LAST_SEED [WHEEL]
 //! Half-lengths in mm from SLICE_CUT_HALF_LENGTHS (default "10,12,16,20").
 use grinding_contact::contact::equilibrium::GritColumn;
+use grinding_contact::pipeline::{DressedWheel, PackedWheel, WheelModel, WheelResult};
 use grinding_contact::validation;
-use grinding_contact::wheel_model::{DressedWheel, PackedWheel, WheelModel, WheelResult};
 use rayon::prelude::*;
 
 /// Relative change of the compliance columns: (largest, mean) over the window columns of

@@ -14,9 +14,9 @@ use grinding_contact::contact::equilibrium::{self, RigidWheel};
 use grinding_contact::parameters::{
     CuttingArcReading, FractureAmplitudeRule, PeakDepthReading, ShawFactorReading,
 };
+use grinding_contact::pipeline::{PackedWheel, WheelModel};
 use grinding_contact::validation;
 use grinding_contact::wheel::properties::WheelProperties;
-use grinding_contact::wheel_model::{PackedWheel, WheelModel};
 use rayon::prelude::*;
 
 fn main() {
@@ -64,12 +64,11 @@ fn main() {
     };
     let tasks: Vec<(u64, Option<f64>)> =
         (first..=last).flat_map(|s| widths.iter().map(move |w| (s, *w))).collect();
-    let line =
-        |case: &str,
-         seed: u64,
-         reading: &str,
-         r: Result<grinding_contact::wheel_model::WheelResult, grinding_contact::Error>| {
-            match r {
+    let line = |case: &str,
+                seed: u64,
+                reading: &str,
+                r: Result<grinding_contact::pipeline::WheelResult, grinding_contact::Error>| {
+        match r {
         Ok(r) => format!(
             "{{\"case\":\"{}\",\"seed\":{},{reading},\"lc\":{:e},\"dmax\":{:e},\"nc\":{},\"gdyn\":{:e},\"fmean\":{:e},\"fmax\":{:e},\"defl\":{:e},\"deflmean\":{:e},\"stiff\":{:e},\"converged\":{},\"residual\":{:e},\"iterations\":{}}}",
             case, seed, r.equilibrium.contact_length, r.equilibrium.peak_penetration,
@@ -79,7 +78,7 @@ fn main() {
         ),
         Err(e) => format!("{{\"case\":\"{}\",\"seed\":{},{reading},\"error\":{:?}}}", case, seed, e.to_string()),
     }
-        };
+    };
     let lines: Vec<String> = tasks
         .into_par_iter()
         .flat_map(|(seed, width)| {
@@ -149,7 +148,7 @@ fn main() {
                                         let rigid = w.contact_settings(&q, &loads).and_then(|s| {
                                             let state = equilibrium::solve(&w.candidates, &mut RigidWheel, &s)?;
                                             let n_c = state.contacts.len() as f64;
-                                            Ok(grinding_contact::wheel_model::WheelResult {
+                                            Ok(grinding_contact::pipeline::WheelResult {
                                                 force_mean: state.contacts.iter().map(|c| c.force).sum::<f64>() / n_c.max(1.0),
                                                 force_max: state.contacts.iter().map(|c| c.force).fold(0.0, f64::max),
                                                 grain_density: n_c / (state.contact_length * w.slice.width),

@@ -7,7 +7,7 @@
 //! [`calibration`] (beam micro-parameters), [`dressing`] (surface topography),
 //! [`process`] (the process relations: Johnson-Cook, Eqs. 5, 18, 23, 24),
 //! [`contact`] (grit-workpiece law and detection), [`solvers`] (static and explicit
-//! equilibrium), [`wheel_model`] (one wheel through the stages), [`model`] (the ensemble of
+//! equilibrium), [`pipeline`] (one wheel through the stages: build, solve, summarise), [`model`] (the ensemble of
 //! random wheels: the entry point of the CLI and the FMU), [`validation`] (the paper's
 //! cases), [`report`] and [`baselines`] (the validation table). SI units throughout;
 //! conversions live in [`units`].
@@ -26,12 +26,12 @@ pub mod geometry;
 pub mod model;
 pub mod packing;
 pub mod parameters;
+pub mod pipeline;
 pub mod process;
 pub mod report;
 pub mod solvers;
 pub mod units;
 pub mod validation;
 pub mod wheel;
-pub mod wheel_model;
 
 pub use error::{Error, Result};

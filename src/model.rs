@@ -8,20 +8,9 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::parameters::{Loads, ModelParameters, SolverKind};
+pub use crate::pipeline::{pressure_profile_positions, PRESSURE_PROFILE_HALF_WIDTH, PRESSURE_PROFILE_POINTS};
+use crate::pipeline::{PackedWheel, WheelModel, WheelResult};
 use crate::process::geometric_contact_length;
-use crate::wheel_model::{effective_depth, PackedWheel, WheelModel, WheelResult};
-
-/// Number of points of the contact-pressure profile along z.
-pub const PRESSURE_PROFILE_POINTS: usize = 20;
-
-/// Half-width of the window of the pressure profile, centred on the bottom point A [m].
-pub const PRESSURE_PROFILE_HALF_WIDTH: f64 = 5e-3;
-
-/// z position of the centre of each bin of the pressure profile [m].
-pub fn pressure_profile_positions() -> [f64; PRESSURE_PROFILE_POINTS] {
-    let bin = 2.0 * PRESSURE_PROFILE_HALF_WIDTH / PRESSURE_PROFILE_POINTS as f64;
-    std::array::from_fn(|i| -PRESSURE_PROFILE_HALF_WIDTH + (i as f64 + 0.5) * bin)
-}
 
 /// The balanced state for one set of loads, averaged over the ensemble of wheels.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -202,7 +191,7 @@ impl ContactModel {
     /// The balanced state for `loads`. A pure function of the parameters and the loads:
     /// whatever was solved before, the same loads give the same outputs, bit for bit.
     pub fn solve(&mut self, loads: &Loads) -> Result<ContactOutputs> {
-        effective_depth(&self.parameters, loads)?;
+        loads.effective_depth(&self.parameters.process)?;
         let results = self.solve_wheels(loads)?;
         ensemble_outputs(&self.parameters, loads, &results)
     }
@@ -231,7 +220,7 @@ fn ensemble_outputs(
     if results.is_empty() {
         return Err(Error::Usage("no wheel results to summarise".into()));
     }
-    let a_e = effective_depth(parameters, loads)?;
+    let a_e = loads.effective_depth(&parameters.process)?;
     Ok(summarise(parameters, loads, a_e, results))
 }
 

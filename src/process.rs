@@ -2,8 +2,8 @@
 //! 27): the workpiece's yield stress, the effective depth of cut, the geometric contact
 //! length, the maximum uncut chip thickness and the wheel's angular speed.
 
-use crate::error::{check_positive, check_range, Result};
-use crate::parameters::JohnsonCookState;
+use crate::error::{check_positive, check_range, Error, Result};
+use crate::parameters::{JohnsonCookState, Loads, ProcessParameters};
 
 /// Johnson-Cook effective yield stress (paper Eq. 27, tool-steel constants as printed, m = 1)
 /// [Pa]: [1860 + 477 eps^0.18] [1 + 0.012 ln(rate / rate_0)] [1 - (T - 280)/(1763 - 280)] MPa.
@@ -46,6 +46,55 @@ pub fn wheel_angular_speed(cutting_speed: f64, wheel_diameter: f64) -> f64 {
     std::f64::consts::PI * rpm / 30.0
 }
 
+/// The checks of the loads and the effective depth of cut (Eq. 24) they give.
+impl Loads {
+    /// a_e for `loads` (Eq. 24, or a_e = a), checked: positive whenever there is a load [m].
+    pub fn effective_depth(&self, p: &ProcessParameters) -> Result<f64> {
+        self.check()?;
+        let loads = self;
+        let a_e = if p.use_machine_stiffness {
+            check_positive("machine_stiffness_n_per_m2", p.machine_stiffness, 1e15)?;
+            effective_depth(loads.set_depth, loads.normal_force, p.machine_stiffness)
+        } else {
+            loads.set_depth
+        };
+        if loads.normal_force > 0.0 && !(a_e > 0.0) {
+            return Err(Error::OutOfRange {
+                field: "set_depth_m",
+                value: format!("{}", loads.set_depth),
+                allowed: format!("a depth that leaves a_e = a - F_n'/k_m > 0 under the load (a_e = {a_e} m)"),
+            });
+        }
+        Ok(a_e.max(0.0))
+    }
+
+    /// mu = F_t' / F_n' (Eq. 19), in (0, 2]; 0.5 when there is no normal force.
+    pub fn force_ratio(&self) -> Result<f64> {
+        let loads = self;
+        if loads.normal_force == 0.0 {
+            return Ok(0.5);
+        }
+        let mu = loads.tangential_force / loads.normal_force;
+        if !(mu.is_finite() && mu > 0.0 && mu <= 2.0) {
+            return Err(Error::OutOfRange {
+                field: "tangential_force_n_per_m",
+                value: format!("{}", loads.tangential_force),
+                allowed: format!("0 < F_t' <= 2 F_n' (mu = F_t'/F_n' = {mu})"),
+            });
+        }
+        Ok(mu)
+    }
+
+    /// Checks the loads: finite, F_n' >= 0, a >= 0.
+    pub fn check(&self) -> Result<()> {
+        let loads = self;
+        check_range("normal_force_n_per_m", loads.normal_force, 0.0, 1e7)?;
+        check_range("tangential_force_n_per_m", loads.tangential_force, 0.0, 2e7)?;
+        check_range("set_depth_m", loads.set_depth, 0.0, 1e-3)?;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -81,5 +130,44 @@ mod tests {
     #[test]
     fn wheel_speed_is_twice_the_cutting_speed_over_the_diameter() {
         assert!((wheel_angular_speed(24.0, 0.3) - 160.0).abs() < 1e-9);
+    }
+
+    use crate::parameters::ModelParameters;
+
+    fn loads(normal_force: f64, tangential_force: f64, set_depth: f64) -> Loads {
+        Loads { normal_force, tangential_force, set_depth }
+    }
+
+    #[test]
+    fn bad_loads_are_errors_that_name_the_input() {
+        let p = ModelParameters::default();
+        let named = |l: Loads, field: &str| {
+            let e = l.effective_depth(&p.process).and_then(|_| l.force_ratio()).unwrap_err();
+            assert!(e.to_string().contains(field), "{e}");
+        };
+        named(loads(-1.0, 0.0, 10e-6), "normal_force_n_per_m");
+        named(loads(f64::NAN, 0.0, 10e-6), "normal_force_n_per_m");
+        named(loads(9.3e3, f64::NAN, 10e-6), "tangential_force_n_per_m");
+        named(loads(9.3e3, 0.0, 10e-6), "tangential_force_n_per_m"); // mu = 0
+        named(loads(9.3e3, 2.5 * 9.3e3, 10e-6), "tangential_force_n_per_m"); // mu > 2
+        named(loads(9.3e3, 5e3, -1e-6), "set_depth_m");
+        named(loads(9.3e3, 5e3, 3e-6), "set_depth_m"); // a_e = a - F/k_m < 0
+    }
+
+    #[test]
+    fn no_normal_force_is_legal_and_needs_no_depth() {
+        let p = ModelParameters::default();
+        assert_eq!(loads(0.0, 0.0, 0.0).effective_depth(&p.process).unwrap(), 0.0);
+        assert!(loads(0.0, 0.0, 0.0).force_ratio().is_ok());
+    }
+
+    #[test]
+    fn effective_depth_follows_eq_24_or_the_set_depth() {
+        let mut p = ModelParameters::default();
+        let l = Loads::default();
+        let a_e = l.effective_depth(&p.process).unwrap();
+        assert!((a_e - (10e-6 - 9.3e3 / 2.2e9)).abs() < 1e-18);
+        p.process.use_machine_stiffness = false;
+        assert_eq!(l.effective_depth(&p.process).unwrap(), 10e-6);
     }
 }

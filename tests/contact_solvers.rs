@@ -1,8 +1,8 @@
 //! The static solver (the production path) against the explicit one (the paper's way, the
 //! reference) on one validation case: the same balanced state.
 
+use grinding_contact::pipeline::WheelModel;
 use grinding_contact::validation;
-use grinding_contact::wheel_model::WheelModel;
 
 #[test]
 fn explicit_and_static_solvers_agree_on_contact_length_and_peak_penetration() {

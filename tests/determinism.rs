@@ -35,7 +35,7 @@ fn the_same_loads_give_the_same_outputs_whatever_was_solved_before() {
 /// again, and it is the same field, bit for bit.
 #[test]
 fn a_released_factor_is_rebuilt_to_the_same_bits() {
-    use grinding_contact::wheel_model::WheelModel;
+    use grinding_contact::pipeline::WheelModel;
     let case = validation::case("A46I8V-M-10").unwrap();
     let (parameters, loads) = validation::parameters_for_case(&case).unwrap();
     let mut wheel = WheelModel::build(&parameters, 2).unwrap();
@@ -52,8 +52,8 @@ fn a_released_factor_is_rebuilt_to_the_same_bits() {
 /// own weight, scaled up, give the same displacements with 1 and 2 threads.
 #[test]
 fn explicit_steps_are_identical_with_one_and_two_threads() {
+    use grinding_contact::pipeline::DressedWheel;
     use grinding_contact::solvers::{ConstantLoad, ExplicitSettings, ExplicitSolver};
-    use grinding_contact::wheel_model::DressedWheel;
     let case = validation::case("A46I8V-M-10").unwrap();
     let (parameters, _) = validation::parameters_for_case(&case).unwrap();
     let wheel = DressedWheel::build(&parameters, 3).unwrap();
@@ -114,9 +114,9 @@ fn a_cached_wheel_is_the_built_wheel() {
     let solve = |cache: &str| {
         let mut p = parameters.clone();
         p.packing.cache = cache.to_string();
-        let packed = grinding_contact::wheel_model::PackedWheel::pack(&p, p.packing.seed).unwrap();
+        let packed = grinding_contact::pipeline::PackedWheel::pack(&p, p.packing.seed).unwrap();
         let from_cache = packed.from_cache;
-        let mut wheel = grinding_contact::wheel_model::WheelModel::from_packing(&p, &packed).unwrap();
+        let mut wheel = grinding_contact::pipeline::WheelModel::from_packing(&p, &packed).unwrap();
         (wheel.solve(&p, &loads).unwrap(), from_cache)
     };
     let directory = dir.to_str().unwrap();

@@ -2,8 +2,8 @@
 //! density of the built wheels, and the bearing-ratio ordering of the dressings (Fig. 13).
 
 use grinding_contact::dressing::{bearing_ratio, surface_density, theoretical_grain_density};
+use grinding_contact::pipeline::DressedWheel;
 use grinding_contact::validation;
-use grinding_contact::wheel_model::DressedWheel;
 use rayon::prelude::*;
 
 /// The five wheel-dressing pairs whose d_b the paper gives (Table 1), medium depth cases.

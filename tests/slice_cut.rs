@@ -4,8 +4,8 @@
 //! grits where they are kept and free ends. Its 32-wheel form is `examples/slice_cut.rs`.
 
 use grinding_contact::parameters::SLICE_LENGTH;
+use grinding_contact::pipeline::{DressedWheel, PackedWheel, WheelModel};
 use grinding_contact::validation;
-use grinding_contact::wheel_model::{DressedWheel, PackedWheel, WheelModel};
 
 /// Largest relative change of a window compliance column accepted (issue 11) [-].
 const COLUMN_TOLERANCE: f64 = 5e-3;

@@ -4,9 +4,9 @@
 use std::time::Instant;
 
 use grinding_contact::model::ContactModel;
+use grinding_contact::pipeline::{BuildTimes, WheelModel};
 use grinding_contact::solvers::{ConstantLoad, ExplicitSettings, ExplicitSolver};
 use grinding_contact::validation;
-use grinding_contact::wheel_model::{BuildTimes, WheelModel};
 use serde::Serialize;
 
 /// Time steps of the explicit throughput measurement.

@@ -7,9 +7,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use grinding_contact::model::ContactModel;
 use grinding_contact::parameters::{Loads, ModelParameters, SolverKind};
+use grinding_contact::pipeline::{BodyReport, WheelModel};
 use grinding_contact::report::{self, CaseRow};
 use grinding_contact::validation;
-use grinding_contact::wheel_model::{BodyReport, WheelModel};
 use grinding_contact::{calibration, Error};
 use indicatif::{ProgressBar, ProgressStyle};
 

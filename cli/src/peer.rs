@@ -16,9 +16,9 @@ use std::path::Path;
 
 use grinding_contact::body::beam::BeamStiffness;
 use grinding_contact::body::{Body, DOFS_PER_ELEMENT};
+use grinding_contact::pipeline::DressedWheel;
 use grinding_contact::solvers::{ConstantLoad, ExplicitSettings, ExplicitSolver};
 use grinding_contact::validation;
-use grinding_contact::wheel_model::DressedWheel;
 use serde::Serialize;
 
 /// One set of LAMMPS files written into the `--lammps` directory.

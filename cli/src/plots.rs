@@ -3,9 +3,9 @@
 use std::path::Path;
 
 use grinding_contact::dressing::bearing_ratio;
+use grinding_contact::pipeline::WheelModel;
 use grinding_contact::report::CaseRow;
 use grinding_contact::validation;
-use grinding_contact::wheel_model::WheelModel;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 

@@ -12,6 +12,7 @@ use serde::Serialize;
 
 use crate::body::Body;
 use crate::error::{check_positive, check_range, Error, Result};
+use crate::geometry::WheelFrame;
 use crate::parameters::{ContactParameters, DressingParameters, FractureAmplitudeRule};
 
 /// Random stream of the dressing (the packing uses stream 0 of the same seed).
@@ -52,38 +53,6 @@ pub struct DressingOutcome {
     pub overlap: f64,
     /// h_f: amplitude of the fracture term (Eq. 2, read as `fracture_rule`) [m].
     pub fracture_amplitude: f64,
-}
-
-/// Geometry of the dressed wheel, in the body frame (see [`crate::body`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WheelFrame {
-    /// y of the wheel centre (-d_s / 2) [m].
-    pub centre_y: f64,
-    /// Dressed radius d_s / 2 [m].
-    pub radius: f64,
-}
-
-impl WheelFrame {
-    /// Distance of a point from the wheel axis [m].
-    pub fn radial_distance(&self, p: &Vector3<f64>) -> f64 {
-        ((p.y - self.centre_y).powi(2) + p.z * p.z).sqrt()
-    }
-
-    /// Unit vector from the wheel axis to `p`, in the (y, z) plane.
-    pub fn radial_direction(&self, p: &Vector3<f64>) -> Vector3<f64> {
-        let r = Vector3::new(0.0, p.y - self.centre_y, p.z);
-        let n = r.norm();
-        if n > 0.0 {
-            r / n
-        } else {
-            Vector3::y()
-        }
-    }
-
-    /// Angular position phi of `p` from the bottom point A, positive towards +z [rad].
-    pub fn angle(&self, p: &Vector3<f64>) -> f64 {
-        p.z.atan2(p.y - self.centre_y)
-    }
 }
 
 /// u_d: the dressing overlap, given or b_d / f_d (paper Table 1: 1, 2, 4) [-].

@@ -1,0 +1,129 @@
+//! The modelled slice of the wheel (paper Section 3.1, Fig. 2; MODEL.md section 2), its window
+//! of grits that may touch, and the frame of the dressed wheel.
+
+use nalgebra::Vector3;
+
+use super::WheelSegment;
+use crate::error::{check_range, Error, Result};
+use crate::parameters::{ModelParameters, SLICE_WIDTH_IN_GRAINS};
+
+/// Half-length along z of the window of surface grits that may touch the workpiece [m]. A
+/// contact closer than [`WINDOW_GUARD`] to its ends is an error (the load is beyond what the
+/// window was sized for).
+pub const WINDOW_HALF_LENGTH: f64 = 8e-3;
+
+/// Distance from the window ends inside which a contact is refused [m].
+pub const WINDOW_GUARD: f64 = 1e-3;
+
+/// Geometry of the dressed wheel, in the body frame (see [`crate::body`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelFrame {
+    /// y of the wheel centre (-d_s / 2) [m].
+    pub centre_y: f64,
+    /// Dressed radius d_s / 2 [m].
+    pub radius: f64,
+}
+
+impl WheelFrame {
+    /// Distance of a point from the wheel axis [m].
+    pub fn radial_distance(&self, p: &Vector3<f64>) -> f64 {
+        ((p.y - self.centre_y).powi(2) + p.z * p.z).sqrt()
+    }
+
+    /// Unit vector from the wheel axis to `p`, in the (y, z) plane.
+    pub fn radial_direction(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        let r = Vector3::new(0.0, p.y - self.centre_y, p.z);
+        let n = r.norm();
+        if n > 0.0 {
+            r / n
+        } else {
+            Vector3::y()
+        }
+    }
+
+    /// Angular position phi of `p` from the bottom point A, positive towards +z [rad].
+    pub fn angle(&self, p: &Vector3<f64>) -> f64 {
+        p.z.atan2(p.y - self.centre_y)
+    }
+}
+
+/// Geometry of the slice, resolved from the parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slice {
+    /// d_s / 2 [m].
+    pub radius: f64,
+    /// b_s [m].
+    pub width: f64,
+    /// h_s [m].
+    pub height: f64,
+    /// Half-length along z of the modelled part of the segment [m]: the half chord, or less
+    /// when the slice is cut along z (MODEL.md section 2).
+    pub half_length: f64,
+}
+
+impl Slice {
+    /// Resolves and checks the slice of `parameters` for grains of diameter `grain_diameter`.
+    pub fn new(parameters: &ModelParameters, grain_diameter: f64) -> Result<Self> {
+        let g = &parameters.geometry;
+        let d_s = check_range("wheel_diameter_m", g.wheel_diameter, 0.02, 2.0)?;
+        let width = g.slice_width.unwrap_or(SLICE_WIDTH_IN_GRAINS * grain_diameter);
+        check_range("slice_width_m", width, 3.0 * grain_diameter, 50e-3)?;
+        let height = check_range("slice_height_m", g.slice_height, 4.0 * grain_diameter, 0.25 * d_s)?;
+        let mut slice = Self { radius: 0.5 * d_s, width, height, half_length: f64::INFINITY };
+        slice.half_length = slice.half_chord();
+        if let Some(length) = g.slice_length {
+            let shortest = 2.0 * (WINDOW_HALF_LENGTH + 2.0 * WINDOW_GUARD);
+            let length = check_range("slice_length_m", length, shortest, 2.0 * slice.radius)?;
+            slice.half_length = slice.half_length.min(0.5 * length);
+        }
+        if slice.half_chord() < WINDOW_HALF_LENGTH + 2.0 * WINDOW_GUARD {
+            return Err(Error::out_of_range(
+                "slice_height_m",
+                height,
+                format!(
+                    "a height whose chord is longer than {} m",
+                    2.0 * (WINDOW_HALF_LENGTH + 2.0 * WINDOW_GUARD)
+                ),
+            ));
+        }
+        Ok(slice)
+    }
+
+    /// Half-length of the chord of the segment at the cutting plane [m].
+    pub fn half_chord(&self) -> f64 {
+        (2.0 * self.radius * self.height - self.height * self.height).sqrt()
+    }
+
+    /// Whether the slice is shorter than the chord (cut along z).
+    pub fn is_cut(&self) -> bool {
+        self.half_length < self.half_chord()
+    }
+
+    /// Volume of the modelled dressed segment (its cross-section area times b_s) [m^3].
+    pub fn volume(&self) -> f64 {
+        if self.is_cut() {
+            crate::geometry::Region::volume(&self.region(0.0))
+        } else {
+            let (r, h) = (self.radius, self.height);
+            let area = r * r * ((r - h) / r).acos() - (r - h) * self.half_chord();
+            area * self.width
+        }
+    }
+
+    /// The modelled segment as a packing region of radius `radius + extra` (cut along z when
+    /// the slice is).
+    pub fn region(&self, extra: f64) -> WheelSegment {
+        WheelSegment {
+            centre_y: -self.radius,
+            radius: self.radius + extra,
+            cut_plane_y: -self.height,
+            width: self.width,
+            half_length: if self.is_cut() { self.half_length } else { f64::INFINITY },
+        }
+    }
+
+    /// The dressed wheel's frame.
+    pub fn frame(&self) -> WheelFrame {
+        WheelFrame { centre_y: -self.radius, radius: self.radius }
+    }
+}

@@ -1,0 +1,16 @@
+//! One random wheel through the pipeline, in three stages (docs/ARCHITECTURE.md):
+//! [`build`] (designation -> packing -> calibrated beams -> dressing: [`PackedWheel`],
+//! [`DressedWheel`]), solve ([`WheelModel`]: factorisation, spun state, window compliance, then
+//! the balanced contact for a set of loads) and [`summary`] (the per-wheel figures,
+//! [`WheelResult`]). The slice itself is [`crate::geometry::Slice`]; the loads' checks and
+//! Eq. 24 are methods of [`crate::parameters::Loads`] (in [`crate::process`]).
+
+pub mod build;
+pub mod summary;
+mod wheel;
+
+pub use build::{BodyReport, BuildTimes, DressedWheel, PackedWheel};
+pub use summary::{
+    pressure_profile_positions, WheelResult, PRESSURE_PROFILE_HALF_WIDTH, PRESSURE_PROFILE_POINTS,
+};
+pub use wheel::{WheelModel, MAX_CUTTING_SPEED};

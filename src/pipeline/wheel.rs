@@ -1,0 +1,412 @@
+//! Solve: a dressed wheel factored and spun ([`WheelModel`]), then balanced against the
+//! workpiece for a set of loads (static iteration on the window's compliance columns, or
+//! explicit time stepping).
+
+use std::time::Instant;
+
+use nalgebra::Vector3;
+
+use super::build::{BodyReport, BuildTimes, DressedWheel, PackedWheel};
+use super::summary::{summarise, WheelResult};
+use crate::body::{add_offset_force, offset_displacement, Body, DOFS_PER_ELEMENT};
+use crate::contact::equilibrium::{
+    self, Candidate, Compliance, ContactArc, ContactSettings, Equilibrium, GritColumn, GritContact,
+};
+use crate::contact::law::{self, GritLaw};
+use crate::contact::workpiece::{LoadedGrit, WorkpieceLoad};
+use crate::dressing::{self, DressingOutcome};
+use crate::error::{check_positive, check_range, Error, Result};
+use crate::geometry::{Slice, WINDOW_GUARD, WINDOW_HALF_LENGTH};
+use crate::parameters::{Loads, ModelParameters};
+use crate::process;
+use crate::solvers::{ExplicitOutcome, ExplicitSettings, ExplicitSolver, StaticSolver};
+use crate::wheel::properties::WheelProperties;
+
+/// Largest cutting speed v_s accepted [m/s]: beyond high-speed grinding (about 200 m/s).
+pub const MAX_CUTTING_SPEED: f64 = 500.0;
+
+/// Relative load step of the central secant that gives the contact stiffness [-]. Wide
+/// enough to span the force a grit entering the cutting band takes at once (there the local
+/// stiffness is unbounded), so that the figure is the contact's, not one grit's.
+const STIFFNESS_STEP: f64 = 0.1;
+
+/// Explicit solver: time steps of the force ramp (paper Section 3.4: the force is ramped for
+/// dynamic stability) [-].
+const EXPLICIT_RAMP_STEPS: f64 = 2000.0;
+
+/// Explicit solver: mass of the workpiece block in mean surface-grit masses. The block's mass
+/// does not change the balanced state; this one keeps its period near the grits' [-].
+const EXPLICIT_BLOCK_MASS_IN_GRITS: f64 = 100.0;
+
+/// One built, dressed and spun wheel.
+#[derive(Debug, Clone)]
+pub struct WheelModel {
+    /// Seed of this wheel.
+    pub seed: u64,
+    /// Bulk properties from the designation.
+    pub properties: WheelProperties,
+    /// The slice.
+    pub slice: Slice,
+    /// The dressed body.
+    pub body: Body,
+    /// What dressing did, with the surface grits.
+    pub dressing: DressingOutcome,
+    /// What the packing built.
+    pub report: BodyReport,
+    /// The window grits (indices into `dressing.grits`), by increasing z.
+    pub window: Vec<usize>,
+    /// The window grits in the spun, unloaded wheel.
+    pub candidates: Vec<Candidate>,
+    /// Largest displacement of a window grit peak under the centrifugal load alone [m].
+    pub spin_deflection: f64,
+    /// Centrifugal load, 6 per element [N, N m].
+    centrifugal: Vec<f64>,
+    /// Spun state: displacement under the centrifugal load, 6 per element [m, rad].
+    spin: Vec<f64>,
+    /// The factored stiffness, until [`WheelModel::release_factor`]: the contact iteration
+    /// needs only the window's columns; a whole displacement field needs the factor (it is
+    /// then factored again).
+    solver: Option<std::sync::Arc<StaticSolver>>,
+    /// Figures of the factorisation made at the build.
+    statistics: crate::solvers::FactorStatistics,
+    /// The compliance column of every window grit (from the factor's trailing block).
+    columns: Vec<GritColumn>,
+    /// Wall times of the build's stages.
+    pub times: BuildTimes,
+}
+
+impl WheelModel {
+    /// Builds wheel number `seed` of `parameters`: packs, bonds, calibrates, dresses, factors
+    /// the stiffness and solves the spun state.
+    pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
+        Self::from_packing(parameters, &PackedWheel::pack(parameters, seed)?)
+    }
+
+    /// [`WheelModel::build`] from a packed wheel (shared by the dressings of one wheel and
+    /// seed): calibrates, dresses, factors and spins it.
+    pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
+        Self::from_dressed(parameters, packed.seed, DressedWheel::from_packing(parameters, packed)?)
+    }
+
+    /// [`WheelModel::build`] from a dressed wheel: factors and spins it.
+    pub fn from_dressed(parameters: &ModelParameters, seed: u64, dressed: DressedWheel) -> Result<Self> {
+        let DressedWheel { properties, slice, body, dressing, report, mut times } = dressed;
+
+        let mut window: Vec<usize> = (0..dressing.grits.len())
+            .filter(|&g| dressing.grits[g].peak.z.abs() <= WINDOW_HALF_LENGTH)
+            .collect();
+        window.sort_by(|&a, &b| dressing.grits[a].peak.z.total_cmp(&dressing.grits[b].peak.z));
+        let start = Instant::now();
+        let solver = StaticSolver::with_window(&body, &window_elements(&dressing.grits, &window))?;
+        times.factor_s = start.elapsed().as_secs_f64();
+
+        // Spun state (Eq. 23): f = m omega^2 r, radial from the wheel axis.
+        let v_s =
+            check_positive("cutting_speed_m_per_s", parameters.process.cutting_speed, MAX_CUTTING_SPEED)?;
+        let omega = process::wheel_angular_speed(v_s, 2.0 * slice.radius);
+        let mut centrifugal = vec![0.0; body.dofs()];
+        for (i, (p, m)) in body.positions.iter().zip(&body.masses).enumerate() {
+            let radial = Vector3::new(0.0, p.y + slice.radius, p.z);
+            let f = m * omega * omega * radial;
+            centrifugal[DOFS_PER_ELEMENT * i..DOFS_PER_ELEMENT * i + 3].copy_from_slice(f.as_slice());
+        }
+        let start = Instant::now();
+        let spin = solver.solve(&centrifugal)?;
+        times.spin_s = start.elapsed().as_secs_f64();
+
+        let mut spin_deflection = 0.0f64;
+        let candidates: Vec<Candidate> = window
+            .iter()
+            .map(|&g| {
+                let grit = &dressing.grits[g];
+                let moved = offset_displacement(&spin, grit.element as usize, &grit.peak_offset);
+                spin_deflection = spin_deflection.max(moved.norm());
+                Candidate { peak: grit.peak + moved, depth: grit.depth, sharpness: grit.sharpness }
+            })
+            .collect();
+        let start = Instant::now();
+        let columns = window_columns(&solver, &dressing.grits, &window)?;
+        times.window_s = start.elapsed().as_secs_f64();
+        Ok(Self {
+            seed,
+            properties,
+            slice,
+            body,
+            dressing,
+            report,
+            window,
+            candidates,
+            spin_deflection,
+            centrifugal,
+            spin,
+            statistics: *solver.statistics(),
+            solver: Some(std::sync::Arc::new(solver)),
+            columns,
+            times,
+        })
+    }
+
+    /// The compliance columns of the window grits, in the order of `window`.
+    pub fn window_columns(&self) -> &[GritColumn] {
+        &self.columns
+    }
+
+    /// Figures of the factorised stiffness (sizes, memory, times).
+    pub fn solver_statistics(&self) -> &crate::solvers::FactorStatistics {
+        &self.statistics
+    }
+
+    /// Frees the factored stiffness (most of a wheel's memory: 100-400 MiB). Balanced states
+    /// need only the window's compliance columns, kept; [`WheelModel::loaded_displacement`]
+    /// factors the stiffness again (the same factor, bit for bit).
+    pub fn release_factor(&mut self) {
+        self.solver = None;
+    }
+
+    /// The centrifugal load, 6 per element [N, N m].
+    pub fn centrifugal_load(&self) -> &[f64] {
+        &self.centrifugal
+    }
+
+    /// The contact settings of `loads` for this wheel (Eqs. 18, 19, 24, 27).
+    pub fn contact_settings(&self, parameters: &ModelParameters, loads: &Loads) -> Result<ContactSettings> {
+        let c = &parameters.contact;
+        let p = &parameters.process;
+        let yield_stress = match c.yield_stress {
+            Some(s) => check_positive("yield_stress_pa", s, 1e11)?,
+            None => process::johnson_cook(&c.johnson_cook)?,
+        };
+        let a_e = loads.effective_depth(p)?;
+        let chip = match p.max_uncut_chip_thickness {
+            Some(h) => check_range("max_uncut_chip_thickness_m", h, 0.0, 1e-4)?,
+            None => process::max_uncut_chip_thickness(
+                p.grit_spacing,
+                p.work_speed,
+                p.cutting_speed,
+                a_e,
+                2.0 * self.slice.radius,
+            ),
+        };
+        Ok(ContactSettings {
+            normal_force: loads.normal_force * self.slice.width,
+            force_ratio: loads.force_ratio()?,
+            law: law::ShawLaw::new(yield_stress, loads.force_ratio()?, c.shaw_factor),
+            effective_depth: a_e,
+            max_uncut_chip_thickness: chip,
+            cutting_arc: c.cutting_arc,
+            peak_depth: c.peak_depth,
+            tolerance: parameters.solver.tolerance,
+            max_iterations: 2000,
+        })
+    }
+
+    /// The balanced state of this wheel under `loads` (static solver).
+    pub fn solve(&mut self, parameters: &ModelParameters, loads: &Loads) -> Result<WheelResult> {
+        let settings = self.contact_settings(parameters, loads)?;
+        let state = self.equilibrium(&settings, None)?;
+        let stiffness = if settings.normal_force > 0.0 {
+            // The two neighbouring states start from the balanced one, scaled.
+            let mut forces = vec![0.0; self.candidates.len()];
+            for c in &state.contacts {
+                forces[c.candidate] = c.force;
+            }
+            let mut near = |factor: f64| {
+                let start: Vec<f64> = forces.iter().map(|f| f * factor).collect();
+                let near = ContactSettings { normal_force: settings.normal_force * factor, ..settings };
+                self.equilibrium(&near, Some(&start))
+            };
+            let plus = near(1.0 + STIFFNESS_STEP)?;
+            let minus = near(1.0 - STIFFNESS_STEP)?;
+            2.0 * STIFFNESS_STEP * loads.normal_force / (minus.face - plus.face)
+        } else {
+            0.0
+        };
+        Ok(summarise(state, stiffness, self.slice.width))
+    }
+
+    /// The balanced state of this wheel under `loads` by damped explicit time stepping (the
+    /// paper's way), from the spun state with the workpiece almost touching. The contact
+    /// stiffness is taken from the static solver.
+    pub fn solve_explicit(
+        &mut self,
+        parameters: &ModelParameters,
+        loads: &Loads,
+    ) -> Result<(WheelResult, ExplicitOutcome)> {
+        let settings = self.contact_settings(parameters, loads)?;
+        let solver_parameters = &parameters.solver;
+        let mut explicit = ExplicitSolver::new(
+            &self.body,
+            ExplicitSettings {
+                time_step_fraction: solver_parameters.time_step_fraction,
+                damping_ratio: solver_parameters.damping_ratio,
+                max_steps: solver_parameters.max_steps,
+                tolerance: solver_parameters.tolerance,
+                ..ExplicitSettings::default()
+            },
+        )?;
+        let grits: Vec<LoadedGrit> = self
+            .window
+            .iter()
+            .map(|&g| {
+                let grit = &self.dressing.grits[g];
+                LoadedGrit {
+                    element: grit.element as usize,
+                    peak: grit.peak,
+                    offset: grit.peak_offset,
+                    mass: self.body.masses[grit.element as usize],
+                }
+            })
+            .collect();
+        let grit_mass = grits.iter().map(|g| g.mass).sum::<f64>() / grits.len().max(1) as f64;
+        let ramp = EXPLICIT_RAMP_STEPS * explicit.stable_time_step();
+        let mut load = WorkpieceLoad::new(
+            &grits,
+            &self.candidates,
+            settings,
+            &self.centrifugal,
+            parameters.contact.damping,
+            EXPLICIT_BLOCK_MASS_IN_GRITS * grit_mass,
+            ramp,
+            &self.spin,
+        );
+        let outcome = explicit.run(&mut load, Some(&self.spin))?;
+        let (forces, penetrations, peaks) = load.reactions();
+        let relative: Vec<f64> = outcome.displacement.iter().zip(&self.spin).map(|(u, s)| u - s).collect();
+        let displacement: Vec<Vector3<f64>> =
+            grits.iter().map(|g| offset_displacement(&relative, g.element, &g.offset)).collect();
+        let mut contacts = Vec::new();
+        let mut overloaded = false;
+        for k in 0..grits.len() {
+            if forces[k] > 0.0 {
+                overloaded |= settings.law.overloaded(penetrations[k], self.candidates[k].sharpness);
+                contacts.push(GritContact {
+                    candidate: k,
+                    z: peaks.z[k],
+                    penetration: penetrations[k],
+                    force: forces[k],
+                    cutting_arc: peaks.z[k] > 0.0,
+                });
+            }
+        }
+        let (lo, hi) = contacts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.z), hi.max(c.z)));
+        let deepest = ContactArc::new(&self.candidates, peaks, &settings)?.deepest_level();
+        let residual = outcome
+            .residual
+            .max((load.carried - settings.normal_force).abs() / settings.normal_force.max(f64::MIN_POSITIVE));
+        let state = Equilibrium {
+            face: load.face,
+            contact_length: if contacts.is_empty() { 0.0 } else { hi - lo },
+            contacts,
+            displacement,
+            peak_penetration: deepest - load.face,
+            residual,
+            iterations: outcome.steps as usize,
+            converged: outcome.converged,
+            tip_overloaded: overloaded,
+        };
+        let stiffness = self.solve(parameters, loads)?.contact_stiffness;
+        Ok((summarise(state, stiffness, self.slice.width), outcome))
+    }
+
+    /// The whole displacement field (6 per element) of the balanced state under `loads`,
+    /// spin included: one more solve with the grit forces of the balanced state.
+    pub fn loaded_displacement(&mut self, parameters: &ModelParameters, loads: &Loads) -> Result<Vec<f64>> {
+        let settings = self.contact_settings(parameters, loads)?;
+        let state = self.equilibrium(&settings, None)?;
+        let mut load = self.centrifugal.clone();
+        for c in &state.contacts {
+            let grit = &self.dressing.grits[self.window[c.candidate]];
+            let force = Vector3::new(0.0, -c.force, -settings.force_ratio * c.force);
+            add_offset_force(&mut load, grit.element as usize, &grit.peak_offset, &force);
+        }
+        let solver = match &self.solver {
+            Some(solver) => solver.clone(),
+            None => {
+                let solver = std::sync::Arc::new(StaticSolver::with_window(
+                    &self.body,
+                    &window_elements(&self.dressing.grits, &self.window),
+                )?);
+                self.solver = Some(solver.clone());
+                solver
+            }
+        };
+        solver.solve(&load)
+    }
+
+    /// The balanced state for `settings`, the iteration starting from the grit forces
+    /// `start` (none: from no force).
+    fn equilibrium(&mut self, settings: &ContactSettings, start: Option<&[f64]>) -> Result<Equilibrium> {
+        let mut compliance = WindowCompliance { columns: &self.columns };
+        let state = match start {
+            Some(forces) => equilibrium::solve_from(&self.candidates, &mut compliance, settings, forces)?,
+            None => equilibrium::solve(&self.candidates, &mut compliance, settings)?,
+        };
+        let guard = WINDOW_HALF_LENGTH - WINDOW_GUARD;
+        if let Some(c) = state.contacts.iter().find(|c| c.z.abs() > guard) {
+            return Err(Error::OutOfRange {
+                field: "normal_force_n_per_m",
+                value: format!("{}", settings.normal_force / self.slice.width),
+                allowed: format!(
+                    "a load whose contact stays within |z| < {guard} m of the bottom point (a grit touches at z = {} m)",
+                    c.z
+                ),
+            });
+        }
+        Ok(state)
+    }
+}
+
+/// The compliance columns of the window grits: for grit j, the displacement of every window
+/// peak under a unit normal force (-y) and under a unit tangential force (-z) at peak j, from
+/// the window compliance of the factor (one dense triangular solve for all of them).
+/// The window grits' elements, each once, in window order: they go last in the factor, so
+/// that their compliance comes from its trailing block (static_solver module docs).
+fn window_elements(grits: &[dressing::Grit], window: &[usize]) -> Vec<usize> {
+    let mut elements: Vec<usize> = Vec::with_capacity(window.len());
+    for &g in window {
+        let element = grits[g].element as usize;
+        if !elements.contains(&element) {
+            elements.push(element);
+        }
+    }
+    elements
+}
+
+fn window_columns(
+    solver: &StaticSolver,
+    grits: &[dressing::Grit],
+    window: &[usize],
+) -> Result<Vec<GritColumn>> {
+    let points: Vec<(usize, Vector3<f64>)> =
+        window.iter().map(|&g| (grits[g].element as usize, grits[g].peak_offset)).collect();
+    let c = solver.window_compliance(&points)?;
+    let response = |j: usize, direction: usize| -> Vec<Vector3<f64>> {
+        (0..window.len())
+            .map(|i| {
+                -Vector3::new(
+                    c[(3 * i, 3 * j + direction)],
+                    c[(3 * i + 1, 3 * j + direction)],
+                    c[(3 * i + 2, 3 * j + direction)],
+                )
+            })
+            .collect()
+    };
+    Ok((0..window.len()).map(|j| GritColumn { normal: response(j, 1), tangential: response(j, 2) }).collect())
+}
+
+/// The wheel's compliance at the window peaks: every column is known from the build.
+struct WindowCompliance<'a> {
+    columns: &'a [GritColumn],
+}
+
+impl Compliance for WindowCompliance<'_> {
+    fn ensure_columns(&mut self, _candidates: &[usize]) -> Result<()> {
+        Ok(())
+    }
+
+    fn column(&self, candidate: usize) -> Option<&GritColumn> {
+        self.columns.get(candidate)
+    }
+}
