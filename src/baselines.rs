@@ -5,14 +5,14 @@
 use crate::parameters::BaselineParameters;
 
 /// E*: the contact modulus of wheel and workpiece [Pa].
-pub fn contact_modulus(wheel_modulus: f64, wheel_poisson: f64, baseline: &BaselineParameters) -> f64 {
+pub(crate) fn contact_modulus(wheel_modulus: f64, wheel_poisson: f64, baseline: &BaselineParameters) -> f64 {
     let w = &baseline;
     1.0 / ((1.0 - wheel_poisson * wheel_poisson) / wheel_modulus
         + (1.0 - w.workpiece_poisson_ratio * w.workpiece_poisson_ratio) / w.workpiece_young_modulus)
 }
 
 /// Rowe-Qi contact length [m] for a specific normal force F_n' [N/m].
-pub fn rowe_qi_contact_length(
+pub(crate) fn rowe_qi_contact_length(
     geometric_length: f64,
     normal_force: f64,
     wheel_diameter: f64,

@@ -41,7 +41,7 @@ pub fn max_uncut_chip_thickness(
 
 /// Angular speed of the wheel omega = pi N_s / 30 with N_s = 60 v_s / (pi d_s) (paper Eq. 23),
 /// i.e. 2 v_s / d_s [rad/s].
-pub fn wheel_angular_speed(cutting_speed: f64, wheel_diameter: f64) -> f64 {
+pub(crate) fn wheel_angular_speed(cutting_speed: f64, wheel_diameter: f64) -> f64 {
     let rpm = 60.0 * cutting_speed / (std::f64::consts::PI * wheel_diameter);
     std::f64::consts::PI * rpm / 30.0
 }

@@ -150,7 +150,7 @@ pub fn case(name: &str) -> Result<ValidationCase> {
 }
 
 /// Both wheels of paper Table 1.
-pub fn wheel_records() -> Result<Vec<WheelRecord>> {
+pub(crate) fn wheel_records() -> Result<Vec<WheelRecord>> {
     let table = Table::parse("wheels.csv", WHEELS_CSV)?;
     table.rows().map(|row| read_wheel(&row)).collect()
 }
@@ -221,7 +221,7 @@ pub fn process_values(symbol: &str) -> Result<Vec<f64>> {
 /// measured G_dyn of the cases of the same wheel and dressing (C-10 and C-20: 1.43
 /// grits/mm^2) and G_o = 6 V_g / (pi d_g^2) (Eq. 4), d_g from Eq. 6 and V_g from Eq. 8. For
 /// A46I8V coarse this gives about 274 um.
-pub fn bond_fracture_depth_for_case(case: &ValidationCase) -> Result<f64> {
+pub(crate) fn bond_fracture_depth_for_case(case: &ValidationCase) -> Result<f64> {
     if let Some(d_b) = case.bond_fracture_depth {
         return Ok(d_b);
     }
@@ -246,7 +246,7 @@ pub fn bond_fracture_depth_for_case(case: &ValidationCase) -> Result<f64> {
 /// from Eq. 24 with the default k_m); where the table gives none (A46I8V coarse), the mean
 /// over the wheel's other cases. L is a property of the dressed wheel, h_cu,MAX one of the
 /// load: so one model serves both depths of cut of a wheel and dressing.
-pub fn grit_spacing_for_case(case: &ValidationCase) -> Result<f64> {
+pub(crate) fn grit_spacing_for_case(case: &ValidationCase) -> Result<f64> {
     let process = crate::parameters::ProcessParameters::default();
     let wheel = wheel_record(&case.wheel)?;
     let spacing = |c: &ValidationCase| {

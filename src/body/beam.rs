@@ -107,7 +107,7 @@ impl BeamStiffness {
 /// A right-handed orthonormal frame whose first row is the unit axis from `a` to `b`; the
 /// other two rows are transverse. Robust for any orientation: the transverse helper is the
 /// global axis least aligned with the beam. Rows map global vectors to local components.
-pub fn local_frame(a: &Vector3<f64>, b: &Vector3<f64>) -> Result<Matrix3<f64>> {
+pub(crate) fn local_frame(a: &Vector3<f64>, b: &Vector3<f64>) -> Result<Matrix3<f64>> {
     let axis = unit_axis(a, b)?;
     let magnitudes = axis.abs();
     let helper = if magnitudes.x <= magnitudes.y && magnitudes.x <= magnitudes.z {
@@ -123,7 +123,7 @@ pub fn local_frame(a: &Vector3<f64>, b: &Vector3<f64>) -> Result<Matrix3<f64>> {
 }
 
 /// The unit vector from `a` to `b`; an error when the two centres coincide (or are not finite).
-pub fn unit_axis(a: &Vector3<f64>, b: &Vector3<f64>) -> Result<Vector3<f64>> {
+pub(crate) fn unit_axis(a: &Vector3<f64>, b: &Vector3<f64>) -> Result<Vector3<f64>> {
     let d = b - a;
     let length = d.norm();
     if !(length.is_finite() && length > 0.0) {
@@ -138,7 +138,7 @@ pub fn unit_axis(a: &Vector3<f64>, b: &Vector3<f64>) -> Result<Vector3<f64>> {
 
 /// The 12×12 stiffness of `beam` in the global frame, R^T K_local R with R the frame of
 /// [`local_frame`] applied to each of the four 3-vectors (F_a, M_a, F_b, M_b).
-pub fn global_stiffness(
+pub(crate) fn global_stiffness(
     beam: &Beam,
     material: &BeamMaterial,
     position_a: &Vector3<f64>,

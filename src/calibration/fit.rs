@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 /// row c of G solves the normal equations M g_c = Σ (p - p̄) u_c, M = Σ (p - p̄)(p - p̄)^T.
 /// The diagonal entries are the mean normal strains of the set (a rigid rotation only adds
 /// to the antisymmetric part).
-pub fn displacement_gradient(
+pub(crate) fn displacement_gradient(
     points: &[Vector3<f64>],
     displacements: &[Vector3<f64>],
 ) -> Result<Matrix3<f64>> {
@@ -146,7 +146,7 @@ fn end_slope(h0: f64, h1: f64, d0: f64, d1: f64) -> f64 {
 }
 
 /// Mean and sample standard deviation (n - 1 in the denominator; 0 for a single value).
-pub fn mean_and_std(values: &[f64]) -> (f64, f64) {
+pub(crate) fn mean_and_std(values: &[f64]) -> (f64, f64) {
     let n = values.len();
     if n == 0 {
         return (f64::NAN, f64::NAN);

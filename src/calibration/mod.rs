@@ -19,7 +19,8 @@ use serde::{Deserialize, Serialize};
 use crate::body::BeamMaterial;
 use crate::error::{check_range, Error, Result};
 
-pub use fit::{displacement_gradient, mean_and_std, MonotoneCubic};
+pub(crate) use fit::mean_and_std;
+pub use fit::MonotoneCubic;
 pub use table::{table_csv, write_table, BeamCalibration, CalibrationRow, CalibrationTable, TABLE_COLUMNS};
 pub use tensile::{
     build_specimen, specimen_radius, tensile_test, Specimen, SpecimenSettings, TensileResult, TensileRig,

@@ -64,7 +64,7 @@ pub fn overlap(params: &DressingParameters) -> f64 {
 /// cut at depth a_d, no wider than b_d) that falls within the axial extent of one grain of
 /// diameter d_g centred on the dresser path [m^2]:
 /// A_d = integral over |x| <= min(d_g, b_d)/2 of max(0, sqrt(rho_d^2 - x^2) - (rho_d - a_d)) dx.
-pub fn intersection_area(tip_radius: f64, width: f64, depth: f64, grain_diameter: f64) -> f64 {
+pub(crate) fn intersection_area(tip_radius: f64, width: f64, depth: f64, grain_diameter: f64) -> f64 {
     let half = 0.5 * grain_diameter.min(width);
     // The engaged chord: sqrt(rho_d^2 - x^2) >= rho_d - a_d.
     let chord_half = (tip_radius * tip_radius - (tip_radius - depth).powi(2)).max(0.0).sqrt();
@@ -76,7 +76,7 @@ pub fn intersection_area(tip_radius: f64, width: f64, depth: f64, grain_diameter
 }
 
 /// h_f: amplitude of the grain-fracture term (Chen and Rowe, paper Eq. 2) [m].
-pub fn fracture_amplitude(rule: FractureAmplitudeRule, area: f64, overlap: f64, feed: f64) -> f64 {
+pub(crate) fn fracture_amplitude(rule: FractureAmplitudeRule, area: f64, overlap: f64, feed: f64) -> f64 {
     match rule {
         FractureAmplitudeRule::AsPrinted => area * overlap / (4.0 * feed),
         FractureAmplitudeRule::OverlapDivides => area / (4.0 * feed * overlap),
@@ -87,7 +87,7 @@ pub fn fracture_amplitude(rule: FractureAmplitudeRule, area: f64, overlap: f64, 
 /// dresser centre at height y_c = rho_d - a_d, so that the cut is a_d on the dresser path and
 /// shallower between passes) [m]. `phi` is the angular position of the grain, used for the
 /// helix shift f_d phi / (2 pi) when `helix_shift` is set.
-pub fn helix_depth(x: f64, phi: f64, params: &DressingParameters) -> f64 {
+pub(crate) fn helix_depth(x: f64, phi: f64, params: &DressingParameters) -> f64 {
     let shift = if params.helix_shift { params.feed * phi / (2.0 * std::f64::consts::PI) } else { 0.0 };
     let centre = ((x - shift) / params.feed).round() * params.feed + shift;
     let dx = x - centre;

@@ -126,12 +126,12 @@ fn fnv1a64(bytes: &[u8]) -> u64 {
 }
 
 /// The entry's path for a key.
-pub fn entry_path(directory: &Path, key: &str) -> PathBuf {
+pub(crate) fn entry_path(directory: &Path, key: &str) -> PathBuf {
     directory.join(format!("{:016x}.gcpack", fnv1a64(key.as_bytes())))
 }
 
 /// The bytes of an entry.
-pub fn encode(key: &str, packing: &Packing) -> Vec<u8> {
+pub(crate) fn encode(key: &str, packing: &Packing) -> Vec<u8> {
     let mut out = Vec::with_capacity(64 + key.len() + packing.positions.len() * 32 + packing.bonds.len() * 8);
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&FORMAT.to_le_bytes());
