@@ -425,7 +425,7 @@ impl Instance {
             Some(o) if o.tip_overloaded => self.report(
                 status::WARNING,
                 &format!(
-                    "{function}: a grit penetrates deeper than its cutting-edge radius rho_s = {:e} m (deltaMax = {:e} m): the spherical-tip law no longer holds and its force is capped",
+                    "{function}: in at least one wheel a grit penetrates deeper than its own cutting-edge radius (the radii scatter about rho_s = {:e} m; the ensemble's mean deltaMax is {:e} m): the spherical-tip law no longer holds there and that grit's force is capped",
                     self.parameters.contact.sharpness_radius, o.peak_penetration
                 ),
             ),
