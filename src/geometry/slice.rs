@@ -127,3 +127,35 @@ impl Slice {
         WheelFrame { centre_y: -self.radius, radius: self.radius }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const D_G: f64 = 0.33e-3;
+
+    #[test]
+    fn the_default_slice_is_cut_to_its_length_and_a_longer_one_is_the_whole_chord() {
+        let mut p = ModelParameters::default();
+        let cut = Slice::new(&p, D_G).unwrap();
+        assert!(cut.is_cut() && (cut.half_length - 0.5 * crate::parameters::SLICE_LENGTH).abs() < 1e-15);
+        p.geometry.slice_length = Some(0.25);
+        let long = Slice::new(&p, D_G).unwrap();
+        assert!(!long.is_cut() && long.half_length == long.half_chord());
+        p.geometry.slice_length = None;
+        let whole = Slice::new(&p, D_G).unwrap();
+        assert!(!whole.is_cut() && (whole.volume() - long.volume()).abs() <= 1e-12 * whole.volume());
+        // The cut keeps the thick middle: more than its share of the whole segment's volume.
+        assert!(cut.volume() / whole.volume() > cut.half_length / whole.half_chord());
+    }
+
+    #[test]
+    fn a_slice_shorter_than_the_window_needs_is_refused_naming_the_field() {
+        let mut p = ModelParameters::default();
+        p.geometry.slice_length = Some(10e-3);
+        let e = Slice::new(&p, D_G).unwrap_err().to_string();
+        assert!(e.contains("slice_length_m") && e.contains("0.02"), "{e}");
+        p.geometry.slice_length = Some(f64::NAN);
+        assert!(Slice::new(&p, D_G).unwrap_err().to_string().contains("slice_length_m"));
+    }
+}
