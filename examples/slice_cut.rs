@@ -19,13 +19,7 @@ fn column_change(whole: &[GritColumn], cut: &[GritColumn], zone: &[bool]) -> [f6
     let mut column = Vec::new();
     let mut own = Vec::new();
     for (j, (a, b)) in whole.iter().zip(cut).enumerate().filter(|(j, _)| zone[*j]) {
-        let (mut diff, mut norm) = (0.0, 0.0);
-        for i in (0..zone.len()).filter(|&i| zone[i]) {
-            diff += (a.normal[i] - b.normal[i]).norm_squared()
-                + (a.tangential[i] - b.tangential[i]).norm_squared();
-            norm += a.normal[i].norm_squared() + a.tangential[i].norm_squared();
-        }
-        column.push((diff / norm).sqrt());
+        column.push(a.relative_change(b, |i| zone[i]));
         own.push((b.normal[j].y / a.normal[j].y - 1.0).abs());
     }
     let max = |v: &[f64]| v.iter().cloned().fold(0.0, f64::max);

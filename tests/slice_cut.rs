@@ -59,14 +59,9 @@ fn the_cut_slice_has_the_window_compliance_and_the_balanced_state_of_the_whole_c
 
 /// Largest relative change ||c_b - c_a|| / ||c_a|| over the window's compliance columns.
 fn largest_column_change(a: &WheelModel, b: &WheelModel) -> f64 {
-    let mut largest = 0.0f64;
-    for (a, b) in a.window_columns().iter().zip(b.window_columns()) {
-        let (mut diff, mut norm) = (0.0, 0.0);
-        for (u, v) in a.normal.iter().chain(&a.tangential).zip(b.normal.iter().chain(&b.tangential)) {
-            diff += (u - v).norm_squared();
-            norm += u.norm_squared();
-        }
-        largest = largest.max((diff / norm).sqrt());
-    }
-    largest
+    a.window_columns()
+        .iter()
+        .zip(b.window_columns())
+        .map(|(a, b)| a.relative_change(b, |_| true))
+        .fold(0.0, f64::max)
 }

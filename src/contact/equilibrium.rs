@@ -35,6 +35,21 @@ pub struct GritColumn {
     pub tangential: Vec<Vector3<f64>>,
 }
 
+impl GritColumn {
+    /// ||other - self|| / ||self|| over the peaks `rows` keeps, normal and tangential
+    /// responses together: how far another model of the same wheel moves this column (the
+    /// proof of the cut slice, docs/MODEL.md section 2).
+    pub fn relative_change(&self, other: &GritColumn, rows: impl Fn(usize) -> bool) -> f64 {
+        let (mut diff, mut norm) = (0.0, 0.0);
+        for i in (0..self.normal.len()).filter(|&i| rows(i)) {
+            diff += (self.normal[i] - other.normal[i]).norm_squared()
+                + (self.tangential[i] - other.tangential[i]).norm_squared();
+            norm += self.normal[i].norm_squared() + self.tangential[i].norm_squared();
+        }
+        (diff / norm).sqrt()
+    }
+}
+
 /// The wheel's compliance at the candidate peaks.
 pub trait Compliance {
     /// Makes the columns of the listed candidates available (computing them if needed).

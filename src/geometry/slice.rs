@@ -104,6 +104,8 @@ impl Slice {
         if self.is_cut() {
             crate::geometry::Region::volume(&self.region(0.0))
         } else {
+            // The whole chord keeps the expression it had before the cut existed, so that its
+            // masses, and its outputs, stay the same bits.
             let (r, h) = (self.radius, self.height);
             let area = r * r * ((r - h) / r).acos() - (r - h) * self.half_chord();
             area * self.width
