@@ -18,6 +18,20 @@ pub enum Error {
         /// The allowed range, in words (e.g. "0 < value <= 2").
         allowed: String,
     },
+    /// A model parameter or a load outside its allowed range (or NaN), as found by
+    /// [`crate::parameters::ModelParameters::validate`] and [`crate::parameters::Loads::check`].
+    #[error("{name} = {value} is out of range: allowed {allowed}")]
+    Parameter {
+        /// Where the value lives, e.g. `ModelParameters.geometry.slice_length` or
+        /// `Loads.normal_force`: the path the FMU's variable table gives each field.
+        path: &'static str,
+        /// Its name with the unit (snake_case, as the library's messages name it).
+        name: &'static str,
+        /// The value given, formatted in the unit of the name.
+        value: String,
+        /// The allowed range, in words.
+        allowed: String,
+    },
     /// A wheel designation that does not follow the supported ISO 525 pattern.
     #[error("wheel designation {designation:?}: {field} {value:?} is invalid: allowed {allowed}")]
     Designation {
@@ -46,6 +60,48 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+}
+
+/// The identity of one parameter or load: its path in [`crate::parameters`] and its name with
+/// the unit. Every check of a user's value goes through one of these (see
+/// [`crate::parameters::field`]), so that an error names the field the same way wherever it
+/// was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Field {
+    /// `ModelParameters.<group>.<field>` or `Loads.<field>`.
+    pub path: &'static str,
+    /// snake_case name with the unit suffix (e.g. `slice_length_m`).
+    pub name: &'static str,
+}
+
+impl Field {
+    /// The error for `value` outside `allowed`.
+    pub fn error(&self, value: impl std::fmt::Display, allowed: impl Into<String>) -> Error {
+        Error::Parameter {
+            path: self.path,
+            name: self.name,
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+
+    /// `value`, if finite and within `[min, max]`.
+    pub fn range(&self, value: f64, min: f64, max: f64) -> Result<f64> {
+        if value.is_finite() && value >= min && value <= max {
+            Ok(value)
+        } else {
+            Err(self.error(value, format!("{min} <= value <= {max}")))
+        }
+    }
+
+    /// `value`, if finite, strictly positive and at most `max`.
+    pub fn positive(&self, value: f64, max: f64) -> Result<f64> {
+        if value.is_finite() && value > 0.0 && value <= max {
+            Ok(value)
+        } else {
+            Err(self.error(value, format!("0 < value <= {max}")))
+        }
+    }
 }
 
 /// Result type of the physics library.

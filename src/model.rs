@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::parameters::{Loads, ModelParameters, SolverKind};
 pub use crate::pipeline::{pressure_profile_positions, PRESSURE_PROFILE_HALF_WIDTH, PRESSURE_PROFILE_POINTS};
 use crate::pipeline::{PackedWheel, WheelModel, WheelResult};
-use crate::process::geometric_contact_length;
+use crate::process::{geometric_contact_length, LoadCase};
 
 /// The balanced state for one set of loads, averaged over the ensemble of wheels.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -97,7 +97,8 @@ impl ContactModel {
         parameters: &ModelParameters,
         progress: &(dyn Fn(&WheelBuilt) + Sync),
     ) -> Result<Self> {
-        let seeds = ensemble_seeds(parameters)?;
+        parameters.validate()?;
+        let seeds = ensemble_seeds(parameters);
         Self::assemble(parameters, &seeds, progress, &|k| WheelModel::build(parameters, seeds[k]))
     }
 
@@ -106,7 +107,8 @@ impl ContactModel {
     /// dressings, process or contact parameters share ([`ContactModel::from_packings`]).
     /// `progress` is told each seed as its packing is ready.
     pub fn pack(parameters: &ModelParameters, progress: &(dyn Fn(u64) + Sync)) -> Result<Vec<PackedWheel>> {
-        ensemble_seeds(parameters)?
+        parameters.validate()?;
+        ensemble_seeds(parameters)
             .par_iter()
             .map(|&seed| {
                 let packed = PackedWheel::pack(parameters, seed)?;
@@ -124,7 +126,8 @@ impl ContactModel {
         packings: &[PackedWheel],
         progress: &(dyn Fn(&WheelBuilt) + Sync),
     ) -> Result<Self> {
-        let seeds = ensemble_seeds(parameters)?;
+        parameters.validate()?;
+        let seeds = ensemble_seeds(parameters);
         let matches = packings.len() == seeds.len() && packings.iter().zip(&seeds).all(|(p, s)| p.seed == *s);
         if !matches {
             return Err(Error::Usage(format!(
@@ -178,12 +181,18 @@ impl ContactModel {
 
     /// The balanced state of every wheel for `loads`, in wheel order.
     pub fn solve_wheels(&mut self, loads: &Loads) -> Result<Vec<WheelResult>> {
+        let case = loads.resolve(&self.parameters.process)?;
+        self.solve_case(&case)
+    }
+
+    /// The balanced state of every wheel for `case` (resolved from the model's parameters).
+    fn solve_case(&mut self, case: &LoadCase) -> Result<Vec<WheelResult>> {
         let parameters = &self.parameters;
         self.wheels
             .par_iter_mut()
             .map(|wheel| match parameters.solver.kind {
-                SolverKind::Static => wheel.solve(parameters, loads),
-                SolverKind::Explicit => wheel.solve_explicit(parameters, loads).map(|(result, _)| result),
+                SolverKind::Static => wheel.solve_case(parameters, case),
+                SolverKind::Explicit => wheel.solve_explicit_case(parameters, case).map(|(result, _)| result),
             })
             .collect()
     }
@@ -191,37 +200,29 @@ impl ContactModel {
     /// The balanced state for `loads`. A pure function of the parameters and the loads:
     /// whatever was solved before, the same loads give the same outputs, bit for bit.
     pub fn solve(&mut self, loads: &Loads) -> Result<ContactOutputs> {
-        loads.effective_depth(&self.parameters.process)?;
-        let results = self.solve_wheels(loads)?;
-        ensemble_outputs(&self.parameters, loads, &results)
+        // The parameters passed validation at the build; a_e and mu are derived here, once.
+        let case = loads.resolve(&self.parameters.process)?;
+        let results = self.solve_case(&case)?;
+        ensemble_outputs(&self.parameters, &case, &results)
     }
 }
 
-/// The seeds of the ensemble's wheels: wheel k from `packing.seed + k`; checks the size.
-fn ensemble_seeds(parameters: &ModelParameters) -> Result<Vec<u64>> {
-    let n = parameters.ensemble.wheels;
-    if !(1..=MAX_WHEELS).contains(&n) {
-        return Err(Error::OutOfRange {
-            field: "ensemble_wheels",
-            value: n.to_string(),
-            allowed: format!("1 <= value <= {MAX_WHEELS}"),
-        });
-    }
-    Ok((0..n as u64).map(|k| parameters.packing.seed.wrapping_add(k)).collect())
+/// The seeds of the ensemble's wheels: wheel k from `packing.seed + k`.
+fn ensemble_seeds(parameters: &ModelParameters) -> Vec<u64> {
+    (0..parameters.ensemble.wheels as u64).map(|k| parameters.packing.seed.wrapping_add(k)).collect()
 }
 
 /// The ensemble outputs for `loads` from the results of its wheels, in wheel order (what
 /// [`ContactModel::solve`] returns).
 fn ensemble_outputs(
     parameters: &ModelParameters,
-    loads: &Loads,
+    case: &LoadCase,
     results: &[WheelResult],
 ) -> Result<ContactOutputs> {
     if results.is_empty() {
         return Err(Error::Usage("no wheel results to summarise".into()));
     }
-    let a_e = loads.effective_depth(&parameters.process)?;
-    Ok(summarise(parameters, loads, a_e, results))
+    Ok(summarise(parameters, &case.loads, case.effective_depth, results))
 }
 
 /// Mean and sample standard deviation.

@@ -7,6 +7,9 @@
 
 use serde::{Deserialize, Serialize};
 
+mod validate;
+pub use validate::{field, MAX_CUTTING_SPEED};
+
 /// All parameters of one model (one wheel, its dressing, the process and the solver).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct ModelParameters {

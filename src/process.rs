@@ -2,20 +2,18 @@
 //! 27): the workpiece's yield stress, the effective depth of cut, the geometric contact
 //! length, the maximum uncut chip thickness and the wheel's angular speed.
 
-use crate::error::{check_positive, check_range, Error, Result};
+use crate::error::Result;
+use crate::parameters::field::{SET_DEPTH, TANGENTIAL_FORCE};
 use crate::parameters::{JohnsonCookState, Loads, ProcessParameters};
 
 /// Johnson-Cook effective yield stress (paper Eq. 27, tool-steel constants as printed, m = 1)
 /// [Pa]: [1860 + 477 eps^0.18] [1 + 0.012 ln(rate / rate_0)] [1 - (T - 280)/(1763 - 280)] MPa.
-pub fn johnson_cook(state: &JohnsonCookState) -> Result<f64> {
-    check_range("plastic_strain", state.plastic_strain, 0.0, 100.0)?;
-    check_positive("strain_rate_per_s", state.strain_rate, 1e12)?;
-    check_positive("reference_strain_rate_per_s", state.reference_strain_rate, 1e12)?;
-    check_range("temperature_k", state.temperature, 280.0, 1763.0)?;
+/// The state is one that `ModelParameters::validate` passed.
+pub fn johnson_cook(state: &JohnsonCookState) -> f64 {
     let hardening = 1860.0 + 477.0 * state.plastic_strain.powf(0.18);
     let rate = 1.0 + 0.012 * (state.strain_rate / state.reference_strain_rate).ln();
     let thermal = 1.0 - (state.temperature - 280.0) / (1763.0 - 280.0);
-    Ok(hardening * rate * thermal * 1e6)
+    hardening * rate * thermal * 1e6
 }
 
 /// Effective depth of cut a_e = a - F_n' / k_m (paper Eq. 24) [m].
@@ -46,24 +44,45 @@ pub(crate) fn wheel_angular_speed(cutting_speed: f64, wheel_diameter: f64) -> f6
     std::f64::consts::PI * rpm / 30.0
 }
 
+/// The loads of one solve and what they give, derived once: the effective depth of cut
+/// (Eq. 24) and the force ratio (Eq. 19).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadCase {
+    /// The loads, checked.
+    pub loads: Loads,
+    /// a_e [m].
+    pub effective_depth: f64,
+    /// mu = F_t' / F_n' [-].
+    pub force_ratio: f64,
+}
+
 /// The checks of the loads and the effective depth of cut (Eq. 24) they give.
 impl Loads {
+    /// The load case of these loads under the process `p` (which passed
+    /// `ModelParameters::validate`): the loads checked, a_e and mu.
+    pub fn resolve(&self, p: &ProcessParameters) -> Result<LoadCase> {
+        Ok(LoadCase {
+            loads: *self,
+            effective_depth: self.effective_depth(p)?,
+            force_ratio: self.force_ratio()?,
+        })
+    }
+
     /// a_e for `loads` (Eq. 24, or a_e = a), checked: positive whenever there is a load [m].
+    /// `p` passed `ModelParameters::validate`.
     pub fn effective_depth(&self, p: &ProcessParameters) -> Result<f64> {
         self.check()?;
         let loads = self;
         let a_e = if p.use_machine_stiffness {
-            check_positive("machine_stiffness_n_per_m2", p.machine_stiffness, 1e15)?;
             effective_depth(loads.set_depth, loads.normal_force, p.machine_stiffness)
         } else {
             loads.set_depth
         };
         if loads.normal_force > 0.0 && !(a_e > 0.0) {
-            return Err(Error::OutOfRange {
-                field: "set_depth_m",
-                value: format!("{}", loads.set_depth),
-                allowed: format!("a depth that leaves a_e = a - F_n'/k_m > 0 under the load (a_e = {a_e} m)"),
-            });
+            return Err(SET_DEPTH.error(
+                loads.set_depth,
+                format!("a depth that leaves a_e = a - F_n'/k_m > 0 under the load (a_e = {a_e} m)"),
+            ));
         }
         Ok(a_e.max(0.0))
     }
@@ -76,22 +95,10 @@ impl Loads {
         }
         let mu = loads.tangential_force / loads.normal_force;
         if !(mu.is_finite() && mu > 0.0 && mu <= 2.0) {
-            return Err(Error::OutOfRange {
-                field: "tangential_force_n_per_m",
-                value: format!("{}", loads.tangential_force),
-                allowed: format!("0 < F_t' <= 2 F_n' (mu = F_t'/F_n' = {mu})"),
-            });
+            return Err(TANGENTIAL_FORCE
+                .error(loads.tangential_force, format!("0 < F_t' <= 2 F_n' (mu = F_t'/F_n' = {mu})")));
         }
         Ok(mu)
-    }
-
-    /// Checks the loads: finite, F_n' >= 0, a >= 0.
-    pub fn check(&self) -> Result<()> {
-        let loads = self;
-        check_range("normal_force_n_per_m", loads.normal_force, 0.0, 1e7)?;
-        check_range("tangential_force_n_per_m", loads.tangential_force, 0.0, 2e7)?;
-        check_range("set_depth_m", loads.set_depth, 0.0, 1e-3)?;
-        Ok(())
     }
 }
 
@@ -107,9 +114,9 @@ mod tests {
             reference_strain_rate: 1.0,
             temperature: 280.0,
         };
-        assert!((johnson_cook(&state).unwrap() - 2337e6).abs() < 1.0);
+        assert!((johnson_cook(&state) - 2337e6).abs() < 1.0);
         let hot = JohnsonCookState { temperature: 1763.0, ..state };
-        assert!(johnson_cook(&hot).unwrap().abs() < 1e-6);
+        assert!(johnson_cook(&hot).abs() < 1e-6);
     }
 
     #[test]

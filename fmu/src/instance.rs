@@ -117,28 +117,18 @@ pub struct Instance {
     strings: Vec<CString>,
 }
 
-/// " (FMU variable X)" when the library error names a field of the table. Library fields
-/// carry a unit suffix (`normal_force_n_per_m`), so the table field's last segment is matched
-/// as a prefix first; some also carry their group as a prefix (`dressing_depth_m`,
-/// `packing_margin_in_grains`, `ensemble_wheels`), so then the longest last segment that is a
-/// whole run of `_`-separated words of the library field is taken.
+/// " (FMU variable X)" when the library error concerns a parameter or load: its path is the
+/// table's field of that variable (`grinding_contact::parameters::field`), so the lookup is
+/// exact. Errors about anything else (a solver failure, an internal check) name no variable.
 fn variable_of(variables: &[Variable], e: &grinding_contact::Error) -> String {
-    let field = match e {
-        grinding_contact::Error::OutOfRange { field, .. } => *field,
-        grinding_contact::Error::Designation { .. } => "designation",
+    let path = match e {
+        grinding_contact::Error::Parameter { path, .. } => *path,
+        grinding_contact::Error::Designation { .. } => grinding_contact::parameters::field::DESIGNATION.path,
         _ => return String::new(),
     };
-    let last = |v: &&Variable| v.field.rsplit('.').next().unwrap_or("").to_string();
-    let settable = || variables.iter().filter(|v| v.causality() != Causality::Output);
-    let prefix = settable().find(|v| {
-        let last = last(v);
-        field == last || field.starts_with(&format!("{last}_"))
-    });
-    let words = format!("_{field}_");
-    prefix
-        .or_else(|| {
-            settable().filter(|v| words.contains(&format!("_{}_", last(v)))).max_by_key(|v| last(v).len())
-        })
+    variables
+        .iter()
+        .find(|v| v.field == path)
         .map(|v| format!(" (FMU variable {})", v.name))
         .unwrap_or_default()
 }
@@ -691,10 +681,11 @@ mod tests {
 
     #[test]
     fn library_errors_are_traced_to_the_fmu_variable_of_their_field() {
+        use grinding_contact::parameters::field;
         let vars = model_description::variables();
         let of = |e: Error| variable_of(&vars, &e);
-        assert_eq!(of(Error::out_of_range("normal_force_n_per_m", -1.0, "0 <= value")), " (FMU variable Fn)");
-        assert_eq!(of(Error::out_of_range("wheel_diameter_m", 0.0, "0 < value")), " (FMU variable d_s)");
+        assert_eq!(of(field::NORMAL_FORCE.error(-1.0, "0 <= value")), " (FMU variable Fn)");
+        assert_eq!(of(field::WHEEL_DIAMETER.error(0.0, "0 < value")), " (FMU variable d_s)");
         let designation = Error::Designation {
             designation: "Q9".into(),
             field: "mesh",
@@ -702,14 +693,40 @@ mod tests {
             allowed: "FEPA F".into(),
         };
         assert_eq!(of(designation), " (FMU variable wheel)");
-        assert_eq!(of(Error::out_of_range("dresser_width_m", 0.0, "0 < value")), " (FMU variable b_d)");
-        assert_eq!(of(Error::out_of_range("slice_width_m", 0.0, "0 < value")), " (FMU variable b_s)");
-        assert_eq!(
-            of(Error::out_of_range("packing_margin_in_grains", 0.0, "0.5 <= value")),
-            " (FMU variable packingMargin)"
-        );
-        assert_eq!(of(Error::out_of_range("ensemble_wheels", 0.0, "1 <= value")), " (FMU variable nWheels)");
+        assert_eq!(of(field::DRESSER_WIDTH.error(0.0, "0 < value")), " (FMU variable b_d)");
+        assert_eq!(of(field::SLICE_WIDTH.error(0.0, "0 < value")), " (FMU variable b_s)");
+        assert_eq!(of(field::PACKING_MARGIN.error(0.0, "0.5 <= value")), " (FMU variable packingMargin)");
+        assert_eq!(of(field::WHEELS.error(0, "1 <= value")), " (FMU variable nWheels)");
+        // A field of the library that no FMU variable sets, and errors about no field.
         assert_eq!(of(Error::out_of_range("forces_n", f64::NAN, "finite")), "");
         assert_eq!(of(Error::Solver("singular".into())), "");
+    }
+
+    #[test]
+    fn every_parameter_and_load_of_the_table_has_a_field_of_the_library() {
+        use grinding_contact::parameters::field;
+        let vars = model_description::variables();
+        for v in
+            vars.iter().filter(|v| v.field.starts_with("ModelParameters.") || v.field.starts_with("Loads."))
+        {
+            // Enumerations, Booleans and the seed take every value the table allows.
+            let checked = field::ALL.iter().any(|f| f.path == v.field);
+            let unchecked = [
+                "seed",
+                "helixShift",
+                "fractureRule",
+                "useMachineStiffness",
+                "cuttingArc",
+                "shawFactor",
+                "peakDepth",
+                "solver",
+            ];
+            assert!(
+                checked || unchecked.contains(&v.name.as_str()),
+                "{} ({}) has no library field",
+                v.name,
+                v.field
+            );
+        }
     }
 }

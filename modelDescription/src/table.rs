@@ -796,6 +796,41 @@ mod tests {
         }
     }
 
+    /// The error of a bad value set through variable `v`: validate's for a parameter, the
+    /// loads' check for an input.
+    fn error_of(v: &Variable, bad: f64) -> Option<grinding_contact::Error> {
+        let (mut p, mut l) = (ModelParameters::default(), Loads::default());
+        match v.access {
+            Access::ParameterReal { set, .. } => set(&mut p, bad),
+            Access::ParameterInteger { set, .. } => set(&mut p, bad as i32),
+            Access::Input { set, .. } => set(&mut l, bad),
+            _ => return None,
+        }
+        p.validate().and_then(|()| l.check()).err()
+    }
+
+    #[test]
+    fn a_bad_value_of_every_real_parameter_and_input_is_refused_naming_its_variables_field() {
+        use grinding_contact::Error;
+        // NaN for Reals (0 means "none" for optional ones, so NaN is the value no check may
+        // let through); 0 for the Integers that have a lower bound.
+        let mut checked = 0;
+        for v in variables() {
+            let bad = match v.access {
+                Access::ParameterReal { .. } | Access::Input { .. } => f64::NAN,
+                Access::ParameterInteger { .. } if v.name != "seed" => 0.0,
+                _ => continue,
+            };
+            match error_of(&v, bad) {
+                Some(Error::Parameter { path, .. }) => assert_eq!(path, v.field, "{}", v.name),
+                other => panic!("{} = {bad}: {other:?}", v.name),
+            }
+            checked += 1;
+        }
+        assert!(checked >= 30, "only {checked} variables checked");
+        assert!(ModelParameters::default().validate().is_ok() && Loads::default().check().is_ok());
+    }
+
     #[test]
     fn every_start_value_lies_in_its_declared_range() {
         for v in variables() {

@@ -141,6 +141,67 @@ pub struct Equilibrium {
     pub tip_overloaded: bool,
 }
 
+/// What a solver ended with, from which [`Equilibrium::report`] makes the balanced state:
+/// per candidate its loaded z, force, penetration and side, and the state's figures.
+pub struct Balance<'a> {
+    /// Level of the workpiece face [m].
+    pub face: f64,
+    /// delta_MAX [m].
+    pub peak_penetration: f64,
+    /// Loaded peak position along z, per candidate [m].
+    pub z: &'a [f64],
+    /// Normal force, per candidate (0: not in contact) [N].
+    pub forces: &'a [f64],
+    /// Penetration, per candidate [m].
+    pub penetrations: &'a [f64],
+    /// Whether the candidate is on the cutting arc A-B.
+    pub cutting_arc: &'a [bool],
+    /// Displacement of every candidate's peak from the spun, unloaded state [m].
+    pub displacement: Vec<Vector3<f64>>,
+    /// Relative residual [-].
+    pub residual: f64,
+    /// Iterations or time steps used.
+    pub iterations: usize,
+    /// Whether the residual reached the tolerance.
+    pub converged: bool,
+}
+
+impl Equilibrium {
+    /// The balanced state of `balance`: the grits with a force are in contact, l_c spans
+    /// their z (paper Section 3.4), and a penetration beyond a grit's tip is flagged by the
+    /// law. The one builder of the static and the explicit solver.
+    pub fn report(balance: Balance, candidates: &[Candidate], law: &impl GritLaw) -> Self {
+        let mut contacts = Vec::new();
+        let mut overloaded = false;
+        for (j, candidate) in candidates.iter().enumerate() {
+            if balance.forces[j] > 0.0 {
+                overloaded |= law.overloaded(balance.penetrations[j], candidate.sharpness);
+                contacts.push(GritContact {
+                    candidate: j,
+                    z: balance.z[j],
+                    penetration: balance.penetrations[j],
+                    force: balance.forces[j],
+                    cutting_arc: balance.cutting_arc[j],
+                });
+            }
+        }
+        let (z_min, z_max) = contacts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.z), hi.max(c.z)));
+        Self {
+            face: balance.face,
+            contact_length: if contacts.is_empty() { 0.0 } else { z_max - z_min },
+            contacts,
+            displacement: balance.displacement,
+            peak_penetration: balance.peak_penetration,
+            residual: balance.residual,
+            iterations: balance.iterations,
+            converged: balance.converged,
+            tip_overloaded: overloaded,
+        }
+    }
+}
+
 /// The loaded state of the peaks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Peaks {
@@ -312,36 +373,19 @@ pub fn solve_from(
     let converged = converged && residual <= settings.tolerance.max(1e-12) * 10.0;
 
     let displacement = peak_displacements(candidates.len(), compliance, &forces, settings.force_ratio);
-    let mut contacts = Vec::new();
-    let mut overloaded = false;
-    // j indexes five parallel arrays (candidates, peaks, forces, penetrations, arcs) at once.
-    #[allow(clippy::needless_range_loop)]
-    for j in 0..n {
-        if reaction.forces[j] > 0.0 {
-            overloaded |= settings.law.overloaded(reaction.penetrations[j], candidates[j].sharpness);
-            contacts.push(GritContact {
-                candidate: j,
-                z: peaks.z[j],
-                penetration: reaction.penetrations[j],
-                force: reaction.forces[j],
-                cutting_arc: reaction.cutting_arc[j],
-            });
-        }
-    }
-    let (z_min, z_max) =
-        contacts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.z), hi.max(c.z)));
-    let contact_length = if contacts.is_empty() { 0.0 } else { z_max - z_min };
-    Ok(Equilibrium {
+    let balance = Balance {
         face: reaction.face,
-        contacts,
-        displacement,
-        contact_length,
         peak_penetration: reaction.peak_penetration,
+        z: &peaks.z,
+        forces: &reaction.forces,
+        penetrations: &reaction.penetrations,
+        cutting_arc: &reaction.cutting_arc,
+        displacement,
         residual,
         iterations,
         converged,
-        tip_overloaded: overloaded,
-    })
+    };
+    Ok(Equilibrium::report(balance, candidates, &settings.law))
 }
 
 /// L1 distance of `x` from the nearest point of the segment [a, b] in the Euclidean sense
@@ -551,8 +595,10 @@ fn react(
     let mut forces = vec![0.0; n];
     let mut penetrations = vec![0.0; n];
     let target = settings.normal_force;
-    let overload = || Error::OutOfRange {
-        field: "normal_force_n_per_m",
+    // The load F_n' b_s on the slice [N], reported under the load's field.
+    let overload = || Error::Parameter {
+        path: crate::parameters::field::NORMAL_FORCE.path,
+        name: "slice_normal_force_n",
         value: format!("{}", target),
         allowed: "a load the grit tips can carry (every tip beyond its radius rho_s cannot)".into(),
     };

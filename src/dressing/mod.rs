@@ -11,8 +11,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::body::Body;
-use crate::error::{check_positive, check_range, Error, Result};
+use crate::error::Result;
 use crate::geometry::WheelFrame;
+use crate::parameters::field::{BOND_FRACTURE_DEPTH, MEASURED_GRAIN_DENSITY};
 use crate::parameters::{ContactParameters, DressingParameters, FractureAmplitudeRule};
 
 /// Random stream of the dressing (the packing uses stream 0 of the same seed).
@@ -109,45 +110,18 @@ pub fn bond_fracture_depth(
 ) -> Result<Option<f64>> {
     if let Some(d_b) = params.bond_fracture_depth {
         if !(d_b.is_finite() && d_b >= 0.0 && d_b < grain_diameter) {
-            return Err(Error::out_of_range(
-                "bond_fracture_depth_m",
-                d_b,
-                format!("0 <= value < d_g = {grain_diameter}"),
-            ));
+            return Err(BOND_FRACTURE_DEPTH.error(d_b, format!("0 <= value < d_g = {grain_diameter}")));
         }
         return Ok(Some(d_b));
     }
     if let Some(g_dyn) = params.measured_grain_density {
         let g_o = theoretical_grain_density(volume_fraction, grain_diameter);
         if !(g_dyn.is_finite() && g_dyn > 0.0 && g_dyn <= g_o) {
-            return Err(Error::out_of_range(
-                "measured_grain_density_per_m2",
-                g_dyn,
-                format!("0 < value <= G_o = {g_o}"),
-            ));
+            return Err(MEASURED_GRAIN_DENSITY.error(g_dyn, format!("0 < value <= G_o = {g_o}")));
         }
         return Ok(Some(grain_diameter * (1.0 - g_dyn / g_o)));
     }
     Ok(None)
-}
-
-/// Checks the dressing parameters (ranges in SI units).
-pub fn check(params: &DressingParameters) -> Result<()> {
-    check_positive("dressing_depth_m", params.depth, 1e-3)?;
-    check_positive("dressing_feed_m", params.feed, 10e-3)?;
-    check_positive("dresser_tip_radius_m", params.tip_radius, 0.1)?;
-    check_positive("dresser_width_m", params.width, 0.1)?;
-    if let Some(u) = params.overlap {
-        check_range("dressing_overlap", u, 0.1, 100.0)?;
-    }
-    if params.depth >= params.tip_radius {
-        return Err(Error::out_of_range(
-            "dressing_depth_m",
-            params.depth,
-            format!("0 < value < dresser tip radius {}", params.tip_radius),
-        ));
-    }
-    Ok(())
 }
 
 /// Dresses `body`: levels it at `frame.radius`, releases the grains bond fracture pulls out,
@@ -169,10 +143,6 @@ pub fn dress(
     volume_fraction: f64,
     seed: u64,
 ) -> Result<DressingOutcome> {
-    check(params)?;
-    // Grit tip radii are micrometres (paper Table 2: 27-29 um); a millimetre bounds them.
-    check_positive("sharpness_radius_m", contact.sharpness_radius, 1e-3)?;
-    check_range("sharpness_std_m", contact.sharpness_std, 0.0, 1e-3)?;
     let d_b = bond_fracture_depth(params, grain_diameter, volume_fraction)?.unwrap_or(0.0);
     let u_d = overlap(params);
     let area = intersection_area(params.tip_radius, params.width, params.depth, grain_diameter);

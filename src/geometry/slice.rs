@@ -4,7 +4,8 @@
 use nalgebra::Vector3;
 
 use super::WheelSegment;
-use crate::error::{check_range, Error, Result};
+use crate::error::Result;
+use crate::parameters::field::{SLICE_HEIGHT, SLICE_LENGTH, SLICE_WIDTH, WHEEL_DIAMETER};
 use crate::parameters::{ModelParameters, SLICE_WIDTH_IN_GRAINS};
 
 /// Half-length along z of the window of surface grits that may touch the workpiece [m]. A
@@ -65,20 +66,19 @@ impl Slice {
     /// Resolves and checks the slice of `parameters` for grains of diameter `grain_diameter`.
     pub fn new(parameters: &ModelParameters, grain_diameter: f64) -> Result<Self> {
         let g = &parameters.geometry;
-        let d_s = check_range("wheel_diameter_m", g.wheel_diameter, 0.02, 2.0)?;
+        let d_s = WHEEL_DIAMETER.range(g.wheel_diameter, 0.02, 2.0)?;
         let width = g.slice_width.unwrap_or(SLICE_WIDTH_IN_GRAINS * grain_diameter);
-        check_range("slice_width_m", width, 3.0 * grain_diameter, 50e-3)?;
-        let height = check_range("slice_height_m", g.slice_height, 4.0 * grain_diameter, 0.25 * d_s)?;
+        SLICE_WIDTH.range(width, 3.0 * grain_diameter, 50e-3)?;
+        let height = SLICE_HEIGHT.range(g.slice_height, 4.0 * grain_diameter, 0.25 * d_s)?;
         let mut slice = Self { radius: 0.5 * d_s, width, height, half_length: f64::INFINITY };
         slice.half_length = slice.half_chord();
         if let Some(length) = g.slice_length {
             let shortest = 2.0 * (WINDOW_HALF_LENGTH + 2.0 * WINDOW_GUARD);
-            let length = check_range("slice_length_m", length, shortest, 2.0 * slice.radius)?;
+            let length = SLICE_LENGTH.range(length, shortest, 2.0 * slice.radius)?;
             slice.half_length = slice.half_length.min(0.5 * length);
         }
         if slice.half_chord() < WINDOW_HALF_LENGTH + 2.0 * WINDOW_GUARD {
-            return Err(Error::out_of_range(
-                "slice_height_m",
+            return Err(SLICE_HEIGHT.error(
                 height,
                 format!(
                     "a height whose chord is longer than {} m",

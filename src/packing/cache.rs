@@ -22,6 +22,7 @@ use nalgebra::Vector3;
 use super::{Packing, SinteringRequest};
 use crate::error::{Error, Result};
 use crate::geometry::WheelSegment;
+use crate::parameters::field::PACKING_CACHE;
 
 /// Version of the packing algorithm: bump it whenever a change to `packing` (sintering,
 /// relaxation, bonding, shrink) can change the packing of a request, so that old entries are
@@ -53,25 +54,26 @@ impl CacheLocation {
     /// rules), else `$XDG_CACHE_HOME/grinding-contact/packings`, else
     /// `$HOME/.cache/grinding-contact/packings`, else no cache.
     pub fn resolve(setting: &str) -> Result<Self> {
-        let from = |field: &'static str, text: &str| {
+        const ALLOWED: &str = "empty (the default location), \"off\" (no cache) or an absolute directory";
+        let from = |text: &str| {
             if text == "off" {
-                Ok(Self::Off)
+                Some(Self::Off)
             } else if Path::new(text).is_absolute() {
-                Ok(Self::Directory(PathBuf::from(text)))
+                Some(Self::Directory(PathBuf::from(text)))
             } else {
-                Err(Error::OutOfRange {
-                    field,
-                    value: format!("{text:?}"),
-                    allowed: "empty (the default location), \"off\" (no cache) or an absolute directory"
-                        .into(),
-                })
+                None
             }
         };
         if !setting.is_empty() {
-            return from("packing_cache", setting);
+            return from(setting).ok_or_else(|| PACKING_CACHE.error(format!("{setting:?}"), ALLOWED));
         }
         if let Some(v) = std::env::var_os(CACHE_ENV).filter(|v| !v.is_empty()) {
-            return from("GRINDING_CONTACT_CACHE", &v.to_string_lossy());
+            let text = v.to_string_lossy();
+            return from(&text).ok_or_else(|| Error::OutOfRange {
+                field: "GRINDING_CONTACT_CACHE",
+                value: format!("{text:?}"),
+                allowed: ALLOWED.into(),
+            });
         }
         let base = std::env::var_os("XDG_CACHE_HOME")
             .filter(|v| !v.is_empty())

@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::body::{BeamMaterial, Body};
 use crate::calibration;
 use crate::dressing::{self, DressingOutcome};
-use crate::error::{check_positive, check_range, Error, Result};
+use crate::error::{check_positive, Error, Result};
 use crate::geometry::{Slice, WheelSegment};
 use crate::packing::{self, GrainSizes, SinteringRequest};
 use crate::parameters::ModelParameters;
@@ -112,12 +112,11 @@ pub struct PackedWheel {
 impl PackedWheel {
     /// Packs and bonds wheel number `seed` of `parameters` (MODEL.md section 3).
     pub fn pack(parameters: &ModelParameters, seed: u64) -> Result<Self> {
+        parameters.validate()?;
         let properties = WheelProperties::from_parameters(&parameters.wheel)?;
         let d_g = properties.mean_grain_diameter;
         let slice = Slice::new(parameters, d_g)?;
         let pack = &parameters.packing;
-        check_range("packing_margin_in_grains", pack.margin_in_grains, 0.5, 5.0)?;
-        check_range("bond_tolerance", pack.bond_tolerance, 0.0, 0.2)?;
 
         // The undressed wheel: one grain beyond d_s / 2 (MODEL.md section 3).
         let start = Instant::now();
@@ -191,6 +190,7 @@ impl DressedWheel {
     /// Calibrates and dresses a packed wheel with the dressing of `parameters`; an error when
     /// the packing was made from other wheel, geometry or packing parameters.
     pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
+        parameters.validate()?;
         if !packed.serves(parameters) {
             return Err(Error::Usage(
                 "the packing was made from other wheel, geometry or packing parameters".into(),

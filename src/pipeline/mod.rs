@@ -13,4 +13,4 @@ pub use build::{BodyReport, BuildTimes, DressedWheel, PackedWheel};
 pub use summary::{
     pressure_profile_positions, WheelResult, PRESSURE_PROFILE_HALF_WIDTH, PRESSURE_PROFILE_POINTS,
 };
-pub use wheel::{WheelModel, MAX_CUTTING_SPEED};
+pub use wheel::WheelModel;

@@ -10,20 +10,18 @@ use super::build::{BodyReport, BuildTimes, DressedWheel, PackedWheel};
 use super::summary::{summarise, WheelResult};
 use crate::body::{add_offset_force, offset_displacement, Body, DOFS_PER_ELEMENT};
 use crate::contact::equilibrium::{
-    self, Candidate, Compliance, ContactArc, ContactSettings, Equilibrium, GritColumn, GritContact,
+    self, Balance, Candidate, Compliance, ContactArc, ContactSettings, Equilibrium, GritColumn,
 };
-use crate::contact::law::{self, GritLaw};
+use crate::contact::law;
 use crate::contact::workpiece::{LoadedGrit, WorkpieceLoad};
 use crate::dressing::{self, DressingOutcome};
-use crate::error::{check_positive, check_range, Error, Result};
+use crate::error::Result;
 use crate::geometry::{Slice, WINDOW_GUARD, WINDOW_HALF_LENGTH};
+use crate::parameters::field::NORMAL_FORCE;
 use crate::parameters::{Loads, ModelParameters};
-use crate::process;
+use crate::process::{self, LoadCase};
 use crate::solvers::{ExplicitOutcome, ExplicitSettings, ExplicitSolver, StaticSolver};
 use crate::wheel::properties::WheelProperties;
-
-/// Largest cutting speed v_s accepted [m/s]: beyond high-speed grinding (about 200 m/s).
-pub const MAX_CUTTING_SPEED: f64 = 500.0;
 
 /// Relative load step of the central secant that gives the contact stiffness [-]. Wide
 /// enough to span the force a grit entering the cutting band takes at once (there the local
@@ -90,6 +88,7 @@ impl WheelModel {
 
     /// [`WheelModel::build`] from a dressed wheel: factors and spins it.
     pub fn from_dressed(parameters: &ModelParameters, seed: u64, dressed: DressedWheel) -> Result<Self> {
+        parameters.validate()?;
         let DressedWheel { properties, slice, body, dressing, report, mut times } = dressed;
 
         let mut window: Vec<usize> = (0..dressing.grits.len())
@@ -101,8 +100,7 @@ impl WheelModel {
         times.factor_s = start.elapsed().as_secs_f64();
 
         // Spun state (Eq. 23): f = m omega^2 r, radial from the wheel axis.
-        let v_s =
-            check_positive("cutting_speed_m_per_s", parameters.process.cutting_speed, MAX_CUTTING_SPEED)?;
+        let v_s = parameters.process.cutting_speed;
         let omega = process::wheel_angular_speed(v_s, 2.0 * slice.radius);
         let mut centrifugal = vec![0.0; body.dofs()];
         for (i, (p, m)) in body.positions.iter().zip(&body.masses).enumerate() {
@@ -170,15 +168,18 @@ impl WheelModel {
 
     /// The contact settings of `loads` for this wheel (Eqs. 18, 19, 24, 27).
     pub fn contact_settings(&self, parameters: &ModelParameters, loads: &Loads) -> Result<ContactSettings> {
+        parameters.validate()?;
+        Ok(self.settings_for(parameters, &loads.resolve(&parameters.process)?))
+    }
+
+    /// The contact settings of `case` for this wheel, from parameters that passed validation.
+    fn settings_for(&self, parameters: &ModelParameters, case: &LoadCase) -> ContactSettings {
         let c = &parameters.contact;
         let p = &parameters.process;
-        let yield_stress = match c.yield_stress {
-            Some(s) => check_positive("yield_stress_pa", s, 1e11)?,
-            None => process::johnson_cook(&c.johnson_cook)?,
-        };
-        let a_e = loads.effective_depth(p)?;
+        let yield_stress = c.yield_stress.unwrap_or_else(|| process::johnson_cook(&c.johnson_cook));
+        let a_e = case.effective_depth;
         let chip = match p.max_uncut_chip_thickness {
-            Some(h) => check_range("max_uncut_chip_thickness_m", h, 0.0, 1e-4)?,
+            Some(h) => h,
             None => process::max_uncut_chip_thickness(
                 p.grit_spacing,
                 p.work_speed,
@@ -187,22 +188,32 @@ impl WheelModel {
                 2.0 * self.slice.radius,
             ),
         };
-        Ok(ContactSettings {
-            normal_force: loads.normal_force * self.slice.width,
-            force_ratio: loads.force_ratio()?,
-            law: law::ShawLaw::new(yield_stress, loads.force_ratio()?, c.shaw_factor),
+        ContactSettings {
+            normal_force: case.loads.normal_force * self.slice.width,
+            force_ratio: case.force_ratio,
+            law: law::ShawLaw::new(yield_stress, case.force_ratio, c.shaw_factor),
             effective_depth: a_e,
             max_uncut_chip_thickness: chip,
             cutting_arc: c.cutting_arc,
             peak_depth: c.peak_depth,
             tolerance: parameters.solver.tolerance,
             max_iterations: 2000,
-        })
+        }
     }
 
     /// The balanced state of this wheel under `loads` (static solver).
     pub fn solve(&mut self, parameters: &ModelParameters, loads: &Loads) -> Result<WheelResult> {
-        let settings = self.contact_settings(parameters, loads)?;
+        parameters.validate()?;
+        self.solve_case(parameters, &loads.resolve(&parameters.process)?)
+    }
+
+    /// [`WheelModel::solve`] for a load case of parameters that passed validation.
+    pub(crate) fn solve_case(
+        &mut self,
+        parameters: &ModelParameters,
+        case: &LoadCase,
+    ) -> Result<WheelResult> {
+        let settings = self.settings_for(parameters, case);
         let state = self.equilibrium(&settings, None)?;
         let stiffness = if settings.normal_force > 0.0 {
             // The two neighbouring states start from the balanced one, scaled.
@@ -217,7 +228,7 @@ impl WheelModel {
             };
             let plus = near(1.0 + STIFFNESS_STEP)?;
             let minus = near(1.0 - STIFFNESS_STEP)?;
-            2.0 * STIFFNESS_STEP * loads.normal_force / (minus.face - plus.face)
+            2.0 * STIFFNESS_STEP * case.loads.normal_force / (minus.face - plus.face)
         } else {
             0.0
         };
@@ -232,7 +243,17 @@ impl WheelModel {
         parameters: &ModelParameters,
         loads: &Loads,
     ) -> Result<(WheelResult, ExplicitOutcome)> {
-        let settings = self.contact_settings(parameters, loads)?;
+        parameters.validate()?;
+        self.solve_explicit_case(parameters, &loads.resolve(&parameters.process)?)
+    }
+
+    /// [`WheelModel::solve_explicit`] for a load case of parameters that passed validation.
+    pub(crate) fn solve_explicit_case(
+        &mut self,
+        parameters: &ModelParameters,
+        case: &LoadCase,
+    ) -> Result<(WheelResult, ExplicitOutcome)> {
+        let settings = self.settings_for(parameters, case);
         let solver_parameters = &parameters.solver;
         let mut explicit = ExplicitSolver::new(
             &self.body,
@@ -274,39 +295,25 @@ impl WheelModel {
         let relative: Vec<f64> = outcome.displacement.iter().zip(&self.spin).map(|(u, s)| u - s).collect();
         let displacement: Vec<Vector3<f64>> =
             grits.iter().map(|g| offset_displacement(&relative, g.element, &g.offset)).collect();
-        let mut contacts = Vec::new();
-        let mut overloaded = false;
-        for k in 0..grits.len() {
-            if forces[k] > 0.0 {
-                overloaded |= settings.law.overloaded(penetrations[k], self.candidates[k].sharpness);
-                contacts.push(GritContact {
-                    candidate: k,
-                    z: peaks.z[k],
-                    penetration: penetrations[k],
-                    force: forces[k],
-                    cutting_arc: peaks.z[k] > 0.0,
-                });
-            }
-        }
-        let (lo, hi) = contacts
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| (lo.min(c.z), hi.max(c.z)));
         let deepest = ContactArc::new(&self.candidates, peaks, &settings)?.deepest_level();
         let residual = outcome
             .residual
             .max((load.carried - settings.normal_force).abs() / settings.normal_force.max(f64::MIN_POSITIVE));
-        let state = Equilibrium {
+        let cutting_arc: Vec<bool> = peaks.z.iter().map(|&z| z > 0.0).collect();
+        let balance = Balance {
             face: load.face,
-            contact_length: if contacts.is_empty() { 0.0 } else { hi - lo },
-            contacts,
-            displacement,
             peak_penetration: deepest - load.face,
+            z: &peaks.z,
+            forces,
+            penetrations,
+            cutting_arc: &cutting_arc,
+            displacement,
             residual,
             iterations: outcome.steps as usize,
             converged: outcome.converged,
-            tip_overloaded: overloaded,
         };
-        let stiffness = self.solve(parameters, loads)?.contact_stiffness;
+        let state = Equilibrium::report(balance, &self.candidates, &settings.law);
+        let stiffness = self.solve_case(parameters, case)?.contact_stiffness;
         Ok((summarise(state, stiffness, self.slice.width), outcome))
     }
 
@@ -345,14 +352,13 @@ impl WheelModel {
         };
         let guard = WINDOW_HALF_LENGTH - WINDOW_GUARD;
         if let Some(c) = state.contacts.iter().find(|c| c.z.abs() > guard) {
-            return Err(Error::OutOfRange {
-                field: "normal_force_n_per_m",
-                value: format!("{}", settings.normal_force / self.slice.width),
-                allowed: format!(
+            return Err(NORMAL_FORCE.error(
+                settings.normal_force / self.slice.width,
+                format!(
                     "a load whose contact stays within |z| < {guard} m of the bottom point (a grit touches at z = {} m)",
                     c.z
                 ),
-            });
+            ));
         }
         Ok(state)
     }

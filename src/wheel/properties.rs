@@ -3,7 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{check_range, Error, Result};
+use crate::error::{Error, Result};
+use crate::parameters::field::{DENSITY, GRAIN_SIZE_HALF_RANGE, POISSON_RATIO, YOUNG_MODULUS};
 use crate::parameters::WheelParameters;
 use crate::units::mm_to_m;
 use crate::wheel::designation::{Designation, FEPA_F_MACROGRITS, MAX_STRUCTURE};
@@ -91,28 +92,26 @@ impl WheelProperties {
         }
 
         let young_modulus = match parameters.young_modulus {
-            Some(e) => check_range("young_modulus_pa", e, 1e9, 200e9)?,
+            Some(e) => YOUNG_MODULUS.range(e, 1e9, 200e9)?,
             None => grade::young_modulus(designation.grade)?,
         };
 
         let nu = parameters.poisson_ratio;
         if !(nu.is_finite() && nu > 0.0 && nu < 0.5) {
-            return Err(Error::out_of_range("poisson_ratio", nu, "0 < value < 0.5"));
+            return Err(POISSON_RATIO.error(nu, "0 < value < 0.5"));
         }
 
         let density = match parameters.density {
-            Some(rho) => check_range("density_kg_per_m3", rho, 500.0, 6000.0)?,
+            Some(rho) => DENSITY.range(rho, 500.0, 6000.0)?,
             None => designation.abrasive_material().grain_density() * volume_fraction,
         };
 
         let grain_size_half_range = match parameters.grain_size_half_range {
             Some(mu) => {
                 if !(mu.is_finite() && mu >= 0.0 && mu < mean_grain_diameter) {
-                    return Err(Error::out_of_range(
-                        "grain_size_half_range_m",
-                        mu,
-                        format!("0 <= value < d_g = {mean_grain_diameter}"),
-                    ));
+                    return Err(
+                        GRAIN_SIZE_HALF_RANGE.error(mu, format!("0 <= value < d_g = {mean_grain_diameter}"))
+                    );
                 }
                 mu
             }
@@ -248,7 +247,7 @@ mod tests {
         ];
         for (params, expected) in bad {
             match WheelProperties::from_parameters(&params) {
-                Err(Error::OutOfRange { field, .. }) => assert_eq!(field, expected),
+                Err(Error::Parameter { name, .. }) => assert_eq!(name, expected),
                 other => panic!("{params:?}: {other:?}"),
             }
         }
