@@ -115,7 +115,7 @@ impl Error {
 }
 
 /// Checks that `value` is finite and within `[min, max]`; the error names `field`.
-pub fn check_range(field: &'static str, value: f64, min: f64, max: f64) -> Result<f64> {
+pub(crate) fn check_range(field: &'static str, value: f64, min: f64, max: f64) -> Result<f64> {
     if value.is_finite() && value >= min && value <= max {
         Ok(value)
     } else {
@@ -124,7 +124,7 @@ pub fn check_range(field: &'static str, value: f64, min: f64, max: f64) -> Resul
 }
 
 /// Checks that `value` is finite and strictly positive (and at most `max`).
-pub fn check_positive(field: &'static str, value: f64, max: f64) -> Result<f64> {
+pub(crate) fn check_positive(field: &'static str, value: f64, max: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 && value <= max {
         Ok(value)
     } else {

@@ -9,14 +9,22 @@
 //! [`contact`] (grit-workpiece law and detection), [`solvers`] (static and explicit
 //! equilibrium), [`pipeline`] (one wheel through the stages: build, solve, summarise), [`model`] (the ensemble of
 //! random wheels: the entry point of the CLI and the FMU), [`validation`] (the paper's
-//! cases), [`report`] and [`baselines`] (the validation table). SI units throughout;
+//! cases), [`report`] and `baselines` (the validation table). SI units throughout;
 //! conversions live in [`units`].
+//!
+//! The public API is what the CLI, the FMU (through the variable table of
+//! `modelDescription`), the tests and the examples use: [`model::ContactModel`] (build, pack,
+//! from_packings, solve) with [`parameters::ModelParameters`] (checked by
+//! `ModelParameters::validate`) and [`parameters::Loads`]; one wheel's stages in
+//! [`pipeline`]; the solvers, body and packing types the tests drive directly; the validation
+//! cases and the report. Everything else is `pub(crate)`; a type stays public when a public
+//! signature carries it.
 
 // `!(x > 0.0)` is this crate's check that refuses NaN along with the non-positive values
 // (`x <= 0.0` would let NaN through); clippy would rewrite it with partial_cmp, less clearly.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod baselines;
+pub(crate) mod baselines;
 pub mod body;
 pub mod calibration;
 pub mod contact;

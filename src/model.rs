@@ -80,7 +80,7 @@ pub struct ContactModel {
 }
 
 /// Largest ensemble [-].
-pub const MAX_WHEELS: u32 = 64;
+pub(crate) const MAX_WHEELS: u32 = 64;
 
 impl ContactModel {
     /// Builds every wheel of the ensemble (packing, calibration, dressing, factorisation),

@@ -85,7 +85,7 @@ pub struct GeometryParameters {
 /// with which the paper's own DEM rows satisfy G_dyn = N_c / (l_c b_s) in all six A46I8V
 /// cases (2.64 mm; paper Table 1 states 2.24 mm = 6.8 d_g). Chosen by the criterion of
 /// docs/VALIDATION.md; docs/MODEL.md section 2.
-pub const SLICE_WIDTH_IN_GRAINS: f64 = 8.0;
+pub(crate) const SLICE_WIDTH_IN_GRAINS: f64 = 8.0;
 
 /// The length of the modelled slice along z when the user gives none: 40 mm, centred on
 /// the bottom point A, for the 16 mm window of grits that may touch. Cut from the same dressed

@@ -47,7 +47,7 @@ pub(crate) fn wheel_angular_speed(cutting_speed: f64, wheel_diameter: f64) -> f6
 /// The loads of one solve and what they give, derived once: the effective depth of cut
 /// (Eq. 24) and the force ratio (Eq. 19).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoadCase {
+pub(crate) struct LoadCase {
     /// The loads, checked.
     pub loads: Loads,
     /// a_e [m].
@@ -60,7 +60,7 @@ pub struct LoadCase {
 impl Loads {
     /// The load case of these loads under the process `p` (which passed
     /// `ModelParameters::validate`): the loads checked, a_e and mu.
-    pub fn resolve(&self, p: &ProcessParameters) -> Result<LoadCase> {
+    pub(crate) fn resolve(&self, p: &ProcessParameters) -> Result<LoadCase> {
         Ok(LoadCase {
             loads: *self,
             effective_depth: self.effective_depth(p)?,
@@ -88,7 +88,7 @@ impl Loads {
     }
 
     /// mu = F_t' / F_n' (Eq. 19), in (0, 2]; 0.5 when there is no normal force.
-    pub fn force_ratio(&self) -> Result<f64> {
+    pub(crate) fn force_ratio(&self) -> Result<f64> {
         let loads = self;
         if loads.normal_force == 0.0 {
             return Ok(0.5);

@@ -6,11 +6,11 @@
 //! `mm_to_m(0.33)` is `0.33e-3`.
 
 /// Millimetres per metre.
-pub const MM_PER_M: f64 = 1e3;
+pub(crate) const MM_PER_M: f64 = 1e3;
 /// Micrometres per metre.
-pub const UM_PER_M: f64 = 1e6;
+pub(crate) const UM_PER_M: f64 = 1e6;
 /// Pascal per gigapascal.
-pub const PA_PER_GPA: f64 = 1e9;
+pub(crate) const PA_PER_GPA: f64 = 1e9;
 /// Pascal per megapascal.
 pub const PA_PER_MPA: f64 = 1e6;
 /// Square millimetres per square metre.
@@ -49,7 +49,7 @@ pub fn n_per_m_to_n_per_mm(n_per_m: f64) -> f64 {
 }
 
 /// Stress, modulus: GPa to Pa.
-pub fn gpa_to_pa(gpa: f64) -> f64 {
+pub(crate) fn gpa_to_pa(gpa: f64) -> f64 {
     gpa * PA_PER_GPA
 }
 
@@ -113,7 +113,7 @@ pub enum Unit {
 
 impl Unit {
     /// Power of ten from this unit to SI: value_SI = value * 10^exponent.
-    pub fn decimal_exponent(self) -> i32 {
+    pub(crate) fn decimal_exponent(self) -> i32 {
         match self {
             Unit::Si => 0,
             Unit::Percent => -2,
@@ -131,7 +131,7 @@ impl Unit {
     /// the power of ten is moved into the decimal exponent before the one conversion to binary,
     /// so `"2.24"` in mm gives exactly the literal `2.24e-3` (dividing the double 2.24 by 1000
     /// would not). `None` if `text` is not a finite number.
-    pub fn parse_to_si(self, text: &str) -> Option<f64> {
+    pub(crate) fn parse_to_si(self, text: &str) -> Option<f64> {
         let text = text.trim();
         if !text.parse::<f64>().ok()?.is_finite() {
             return None;

@@ -63,7 +63,7 @@ impl BeamStiffness {
 
     /// The 12×12 stiffness in the local frame (x along the beam from a to b), DOFs
     /// (u, v, w, θx, θy, θz) of a then of b: the standard 3D Euler-Bernoulli frame element.
-    pub fn local_matrix(&self) -> SMatrix<f64, 12, 12> {
+    pub(crate) fn local_matrix(&self) -> SMatrix<f64, 12, 12> {
         let mut k = SMatrix::<f64, 12, 12>::zeros();
         let (ka, kt, k12, k6, k4, k2) =
             (self.axial, self.torsion, self.shear, self.coupling, self.bending_near, self.bending_far);
@@ -163,7 +163,7 @@ pub(crate) fn global_stiffness(
 /// M_b the same with a and b swapped in the rotation terms.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[repr(C)]
-pub struct BeamKernel {
+pub(crate) struct BeamKernel {
     /// Unit axis from a to b (global frame).
     pub axis: [f64; 3],
     /// k_12 - k_a: coefficient of (e·du) e in F_a.
@@ -201,7 +201,7 @@ impl BeamKernel {
     /// End loads K_e u_e for end displacements `ua`, `ub` (u_x, u_y, u_z, θ_x, θ_y, θ_z each);
     /// returns (load on a, load on b) in the same layout.
     #[inline(always)]
-    pub fn end_loads(&self, ua: &[f64; 6], ub: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
+    pub(crate) fn end_loads(&self, ua: &[f64; 6], ub: &[f64; 6]) -> ([f64; 6], [f64; 6]) {
         let [ex, ey, ez] = self.axis;
         let dx = ub[0] - ua[0];
         let dy = ub[1] - ua[1];

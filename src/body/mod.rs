@@ -67,7 +67,7 @@ impl Body {
     /// rest length the centre distance and radius R_mu = r_mu (R_a + R_b) / 2 (paper Section
     /// 3.2); `total_mass` (bulk density times domain volume, MODEL.md section 3) shared among
     /// the elements in proportion to their volume; rotational inertia of a sphere, 2/5 m R^2.
-    pub fn from_bonded_spheres(
+    pub(crate) fn from_bonded_spheres(
         positions: Vec<Vector3<f64>>,
         radii: Vec<f64>,
         bonds: &[[u32; 2]],
@@ -153,7 +153,7 @@ impl Body {
 
     /// Flags the elements connected, through beams, to at least one clamped element. The
     /// others would make the stiffness matrix singular (floating grains or clusters).
-    pub fn connected_to_clamp(&self) -> Vec<bool> {
+    pub(crate) fn connected_to_clamp(&self) -> Vec<bool> {
         let n = self.len();
         let mut adjacency_start = vec![0usize; n + 1];
         for beam in &self.beams {

@@ -89,7 +89,7 @@ impl MonotoneCubic {
     }
 
     /// Value at x (clamped to the domain's ends outside it).
-    pub fn eval(&self, x: f64) -> f64 {
+    pub(crate) fn eval(&self, x: f64) -> f64 {
         let n = self.xs.len();
         if x <= self.xs[0] {
             return self.ys[0];
@@ -109,7 +109,7 @@ impl MonotoneCubic {
 
     /// The smallest x where the interpolant equals `target` (bisection on the first
     /// bracketing interval), or `None` when the samples never reach it.
-    pub fn first_crossing(&self, target: f64) -> Option<f64> {
+    pub(crate) fn first_crossing(&self, target: f64) -> Option<f64> {
         for i in 0..self.xs.len() - 1 {
             let (f0, f1) = (self.ys[i] - target, self.ys[i + 1] - target);
             if f0 == 0.0 {

@@ -27,7 +27,7 @@ pub use tensile::{
 };
 
 /// The shipped calibration table, compiled in.
-pub const SHIPPED_TABLE: &str = include_str!("../../data/calibration.csv");
+pub(crate) const SHIPPED_TABLE: &str = include_str!("../../data/calibration.csv");
 
 /// The grid of the shipped table: volume fractions V_g [-].
 pub const TABLE_VOLUME_FRACTIONS: [f64; 6] = [0.40, 0.44, 0.48, 0.50, 0.52, 0.56];
@@ -114,9 +114,9 @@ pub fn calibrate_grid(
 }
 
 /// Mean grain diameter of the calibration specimens [m]; E_macro / E_mu does not depend on it.
-pub const SPECIMEN_MEAN_DIAMETER: f64 = 0.3e-3;
+pub(crate) const SPECIMEN_MEAN_DIAMETER: f64 = 0.3e-3;
 /// E_mu of the calibration specimens [Pa]; E_macro is proportional to it.
-pub const SPECIMEN_BEAM_MODULUS: f64 = 100e9;
+pub(crate) const SPECIMEN_BEAM_MODULUS: f64 = 100e9;
 
 /// Seed of specimen `k` of size `elements` in a run of base seed `seed`.
 pub fn specimen_seed(seed: u64, elements: usize, k: usize) -> u64 {

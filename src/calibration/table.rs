@@ -90,7 +90,7 @@ impl CalibrationTable {
     }
 
     /// Builds the grid from rows (any order).
-    pub fn from_rows(rows: Vec<CalibrationRow>) -> Result<Self> {
+    pub(crate) fn from_rows(rows: Vec<CalibrationRow>) -> Result<Self> {
         let mut volume_fractions: Vec<f64> = rows.iter().map(|r| r.volume_fraction).collect();
         let mut poisson_ratios: Vec<f64> = rows.iter().map(|r| r.poisson_ratio).collect();
         for axis in [&mut volume_fractions, &mut poisson_ratios] {

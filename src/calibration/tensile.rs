@@ -214,7 +214,7 @@ impl<'s> TensileRig<'s> {
     }
 
     /// The test at the reference r_mu and material (direct solve).
-    pub fn direct(&self) -> Result<TensileResult> {
+    pub(crate) fn direct(&self) -> Result<TensileResult> {
         let forces = self.forces(self.body.material.young_modulus);
         let u = self.solver.solve(&forces)?;
         self.result(&u, self.body.material.young_modulus)

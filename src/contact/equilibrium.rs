@@ -253,7 +253,7 @@ pub fn solve(
 /// [`solve`] with the iteration starting from the grit forces `initial` (one per candidate, at
 /// least 0), e.g. a balanced state for a nearby load: the same balanced state to the
 /// tolerance, in fewer iterations.
-pub fn solve_from(
+pub(crate) fn solve_from(
     candidates: &[Candidate],
     compliance: &mut dyn Compliance,
     settings: &ContactSettings,
@@ -485,7 +485,7 @@ impl<'a> ContactArc<'a> {
     /// Drops the grits that carry nothing at any face level at or above `lowest_face`: on the
     /// finished side the peaks at or below it, on the cutting arc those never in the band
     /// there. [`ContactArc::evaluate`] then leaves their entries as they are (zero them).
-    pub fn keep_reachable(&mut self, lowest_face: f64) {
+    pub(crate) fn keep_reachable(&mut self, lowest_face: f64) {
         let peaks = self.peaks;
         self.finished.retain(|&i| peaks.free_y[i] > lowest_face);
         let (reading, a_e, deepest) =
@@ -502,7 +502,7 @@ impl<'a> ContactArc<'a> {
     }
 
     /// Loaded level of the deepest finished-side peak [m].
-    pub fn deepest_level(&self) -> f64 {
+    pub(crate) fn deepest_level(&self) -> f64 {
         self.deepest_level
     }
 
@@ -527,7 +527,7 @@ impl<'a> ContactArc<'a> {
 
     /// Grit forces and penetrations for face level w; writes into the slices and returns the
     /// total normal force [N].
-    pub fn evaluate(&self, face: f64, forces: &mut [f64], penetrations: &mut [f64]) -> f64 {
+    pub(crate) fn evaluate(&self, face: f64, forces: &mut [f64], penetrations: &mut [f64]) -> f64 {
         let s = self.settings;
         let mut total = 0.0;
         // The largest y_p over the finished-side grits in contact (for that reading of Eq. 16).

@@ -13,7 +13,7 @@ use crate::solvers::ExternalLoad;
 
 /// A surface grit as the explicit solver sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoadedGrit {
+pub(crate) struct LoadedGrit {
     /// Element index in the body.
     pub element: usize,
     /// Peak position in the undeformed, unspun wheel [m].
@@ -25,7 +25,7 @@ pub struct LoadedGrit {
 }
 
 /// The workpiece block and the grit reactions, for [`crate::solvers::ExplicitSolver`].
-pub struct WorkpieceLoad<'a> {
+pub(crate) struct WorkpieceLoad<'a> {
     grits: &'a [LoadedGrit],
     candidates: &'a [Candidate],
     settings: ContactSettings,
@@ -94,7 +94,7 @@ impl<'a> WorkpieceLoad<'a> {
     }
 
     /// Grit forces and penetrations at the last step.
-    pub fn reactions(&self) -> (&[f64], &[f64], &Peaks) {
+    pub(crate) fn reactions(&self) -> (&[f64], &[f64], &Peaks) {
         (&self.forces, &self.penetrations, &self.peaks)
     }
 }

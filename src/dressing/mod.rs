@@ -134,7 +134,7 @@ pub fn bond_fracture_depth(
 /// G_o (d_g - d_b) / d_g grains per unit area (Eq. 3) whenever d_b >= d_g / 2 (every case of
 /// paper Table 1).
 #[allow(clippy::too_many_arguments)]
-pub fn dress(
+pub(crate) fn dress(
     body: &mut Body,
     frame: WheelFrame,
     params: &DressingParameters,
@@ -240,12 +240,6 @@ pub fn surface_density(grits: &[Grit], frame: WheelFrame, width: f64, half_lengt
     let count = grits.iter().filter(|g| g.peak.z.abs() <= half_length).count();
     let arc = 2.0 * frame.radius * (half_length / frame.radius).asin();
     count as f64 / (arc * width)
-}
-
-/// Mean spacing of grits along the cutting direction: the arc length per grit in one axial
-/// track of width d_g, i.e. 1 / (G d_g) [m].
-pub fn mean_grit_spacing(density: f64, grain_diameter: f64) -> f64 {
-    1.0 / (density * grain_diameter)
 }
 
 #[cfg(test)]

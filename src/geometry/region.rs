@@ -62,7 +62,7 @@ impl WheelSegment {
     /// circular segment R^2 (acos a - a sqrt(1 - a^2)) when half_length >= s, else
     /// 2 F(half_length), F(z) = (z sqrt(R^2 - z^2) + R^2 asin(z / R)) / 2 - (y - centre_y) z,
     /// the integral of the column sqrt(R^2 - z^2) - (y - centre_y) over |z| <= half_length.
-    pub fn disc_area_beyond(&self, y: f64) -> f64 {
+    pub(crate) fn disc_area_beyond(&self, y: f64) -> f64 {
         let r = self.radius;
         let a = ((y - self.centre_y) / r).clamp(-1.0, 1.0);
         let s = r * (1.0 - a * a).sqrt();
@@ -80,7 +80,7 @@ impl WheelSegment {
     }
 
     /// Height y that splits the segment into two halves of equal area (bisection).
-    pub fn half_area_height(&self) -> f64 {
+    pub(crate) fn half_area_height(&self) -> f64 {
         let half = 0.5 * self.area();
         let (mut lo, mut hi) = (self.cut_plane_y, self.centre_y + self.radius);
         // disc_area_beyond decreases with y; 200 halvings reach the f64 resolution.

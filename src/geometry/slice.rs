@@ -27,12 +27,12 @@ pub struct WheelFrame {
 
 impl WheelFrame {
     /// Distance of a point from the wheel axis [m].
-    pub fn radial_distance(&self, p: &Vector3<f64>) -> f64 {
+    pub(crate) fn radial_distance(&self, p: &Vector3<f64>) -> f64 {
         ((p.y - self.centre_y).powi(2) + p.z * p.z).sqrt()
     }
 
     /// Unit vector from the wheel axis to `p`, in the (y, z) plane.
-    pub fn radial_direction(&self, p: &Vector3<f64>) -> Vector3<f64> {
+    pub(crate) fn radial_direction(&self, p: &Vector3<f64>) -> Vector3<f64> {
         let r = Vector3::new(0.0, p.y - self.centre_y, p.z);
         let n = r.norm();
         if n > 0.0 {

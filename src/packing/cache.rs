@@ -27,7 +27,7 @@ use crate::parameters::field::PACKING_CACHE;
 /// Version of the packing algorithm: bump it whenever a change to `packing` (sintering,
 /// relaxation, bonding, shrink) can change the packing of a request, so that old entries are
 /// not served.
-pub const PACKING_VERSION: u32 = 1;
+pub(crate) const PACKING_VERSION: u32 = 1;
 
 /// Version of the file layout.
 const FORMAT: u32 = 1;
@@ -36,11 +36,11 @@ const MAGIC: &[u8; 8] = b"GCPACK\0\0";
 
 /// The environment variable that overrides the default cache directory: a directory, or
 /// `off` to disable the cache.
-pub const CACHE_ENV: &str = "GRINDING_CONTACT_CACHE";
+pub(crate) const CACHE_ENV: &str = "GRINDING_CONTACT_CACHE";
 
 /// Where packings are cached.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub enum CacheLocation {
+pub(crate) enum CacheLocation {
     /// No cache.
     Off,
     /// This directory.
@@ -53,7 +53,7 @@ impl CacheLocation {
     /// of the process that loads the model); an empty one takes `$GRINDING_CONTACT_CACHE` (same
     /// rules), else `$XDG_CACHE_HOME/grinding-contact/packings`, else
     /// `$HOME/.cache/grinding-contact/packings`, else no cache.
-    pub fn resolve(setting: &str) -> Result<Self> {
+    pub(crate) fn resolve(setting: &str) -> Result<Self> {
         const ALLOWED: &str = "empty (the default location), \"off\" (no cache) or an absolute directory";
         let from = |text: &str| {
             if text == "off" {

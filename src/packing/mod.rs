@@ -48,10 +48,10 @@ pub use statistics::{
 
 /// Mean relative overlap (overlap / (R_i + R_j) over touching pairs) of the relaxed dense
 /// packing that defines "jammed".
-pub const JAMMING_OVERLAP: f64 = 0.005;
+pub(crate) const JAMMING_OVERLAP: f64 = 0.005;
 
 /// Largest volume fraction accepted (random close packing of spheres).
-pub const MAX_VOLUME_FRACTION: f64 = 0.64;
+pub(crate) const MAX_VOLUME_FRACTION: f64 = 0.64;
 
 /// Nominal packing fraction of the first relaxation.
 const START_FRACTION: f64 = 0.70;
@@ -81,13 +81,13 @@ pub struct GrainSizes {
 
 impl GrainSizes {
     /// E[d^3] of the uniform distribution [m^3]: d_g^3 + d_g mu_g^2.
-    pub fn mean_cubed_diameter(&self) -> f64 {
+    pub(crate) fn mean_cubed_diameter(&self) -> f64 {
         let (d, mu) = (self.mean_diameter, self.half_range);
         d * d * d + d * mu * mu
     }
 
     /// Mean grain volume E[pi d^3 / 6] [m^3] (Eq. 10's v_g for a polydisperse mix).
-    pub fn mean_grain_volume(&self) -> f64 {
+    pub(crate) fn mean_grain_volume(&self) -> f64 {
         std::f64::consts::PI / 6.0 * self.mean_cubed_diameter()
     }
 }
@@ -197,7 +197,7 @@ fn relax_skin(request: &SinteringRequest) -> f64 {
 }
 
 /// Builds the packing, its bonds and the shrunk radii (see the module doc).
-pub fn sinter(request: &SinteringRequest) -> Result<Packing> {
+pub(crate) fn sinter(request: &SinteringRequest) -> Result<Packing> {
     validate(request)?;
     let (lo, len) = packing_box(request)?;
     let sizes = request.sizes;

@@ -103,7 +103,7 @@ impl SoftSpheres {
     /// Fills `out` with the pairs (each once, grouped by first index in increasing order) whose
     /// min-image centre distance is below `factor * s (b_i + b_j) + extra`, using a cell grid
     /// (cells at least that large).
-    pub fn collect_pairs(&mut self, scale: f64, factor: f64, extra: f64, out: &mut Vec<[u32; 2]>) {
+    pub(crate) fn collect_pairs(&mut self, scale: f64, factor: f64, extra: f64, out: &mut Vec<[u32; 2]>) {
         out.clear();
         let n = self.pos.len();
         for i in 0..n {
@@ -290,7 +290,7 @@ impl SoftSpheres {
 
     /// FIRE minimisation of the overlap energy at scale s, until the rms force is below
     /// `force_tol` or `max_steps` is reached.
-    pub fn relax(&mut self, scale: f64, force_tol: f64, max_steps: usize) -> Relaxation {
+    pub(crate) fn relax(&mut self, scale: f64, force_tol: f64, max_steps: usize) -> Relaxation {
         let n = self.pos.len().max(1) as f64;
         for v in &mut self.vel {
             *v = [0.0; 3];

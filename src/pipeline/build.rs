@@ -156,7 +156,7 @@ impl PackedWheel {
 
     /// Whether `parameters` ask for this packing (same designation, geometry and packing
     /// parameters but the cache location; the dressing, process and contact may differ).
-    pub fn serves(&self, parameters: &ModelParameters) -> bool {
+    pub(crate) fn serves(&self, parameters: &ModelParameters) -> bool {
         let same_packing = self.inputs.2.seed == parameters.packing.seed
             && self.inputs.2.margin_in_grains == parameters.packing.margin_in_grains
             && self.inputs.2.bond_tolerance == parameters.packing.bond_tolerance;

@@ -6,7 +6,7 @@
 //! Eq. 24 are methods of [`crate::parameters::Loads`] (in [`crate::process`]).
 
 pub mod build;
-pub mod summary;
+pub(crate) mod summary;
 mod wheel;
 
 pub use build::{BodyReport, BuildTimes, DressedWheel, PackedWheel};

@@ -151,7 +151,7 @@ impl BeamNetwork {
 
     /// [`BeamNetwork::apply`] with the parts' own beams on the threads of the rayon pool: each
     /// element's sum runs in the same order, so the result is `apply`'s bit for bit.
-    pub fn apply_parallel(&self, u: &[f64], out: &mut [f64]) {
+    pub(crate) fn apply_parallel(&self, u: &[f64], out: &mut [f64]) {
         use rayon::prelude::*;
         let d = DOFS_PER_ELEMENT;
         let mut parts = Vec::with_capacity(PARTS);

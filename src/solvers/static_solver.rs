@@ -354,7 +354,7 @@ impl StaticSolver {
     }
 
     /// K u over all DOFs (clamped rows give the reactions), from the beams directly.
-    pub fn stiffness_times(&self, u: &[f64]) -> Result<Vec<f64>> {
+    pub(crate) fn stiffness_times(&self, u: &[f64]) -> Result<Vec<f64>> {
         check_dof_vector("displacement_m", u, self.dofs)?;
         let mut out = vec![0.0; self.dofs];
         self.network.apply(u, &mut out);

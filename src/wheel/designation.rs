@@ -16,9 +16,9 @@ pub const FEPA_F_MACROGRITS: [u32; 26] =
     [4, 5, 6, 7, 8, 10, 12, 14, 16, 20, 22, 24, 30, 36, 40, 46, 54, 60, 70, 80, 90, 100, 120, 150, 180, 220];
 
 /// Softest supported grade letter (the range of the grade table of paper Fig. 12).
-pub const SOFTEST_GRADE: char = 'G';
+pub(crate) const SOFTEST_GRADE: char = 'G';
 /// Hardest supported grade letter.
-pub const HARDEST_GRADE: char = 'T';
+pub(crate) const HARDEST_GRADE: char = 'T';
 /// Largest structure number S (Eq. 8 then gives V_g = 32 %).
 pub const MAX_STRUCTURE: u32 = 16;
 
@@ -46,7 +46,7 @@ impl AbrasiveMaterial {
 }
 
 /// Supported abrasive codes and their material.
-pub const ABRASIVES: [(&str, AbrasiveMaterial); 9] = [
+pub(crate) const ABRASIVES: [(&str, AbrasiveMaterial); 9] = [
     ("A", AbrasiveMaterial::Alumina),
     ("WA", AbrasiveMaterial::Alumina),
     ("PA", AbrasiveMaterial::Alumina),
@@ -158,7 +158,7 @@ impl Designation {
     }
 
     /// Material class of the abrasive.
-    pub fn abrasive_material(&self) -> AbrasiveMaterial {
+    pub(crate) fn abrasive_material(&self) -> AbrasiveMaterial {
         ABRASIVES
             .iter()
             .find(|(code, _)| *code == self.abrasive)

@@ -15,7 +15,7 @@ const GRADE_I_YOUNG_MODULUS_GPA: f64 = 32.0;
 /// E_s of grade K [GPa] (paper Table 1, A60K7V).
 const GRADE_K_YOUNG_MODULUS_GPA: f64 = 43.0;
 /// E_s increase per grade letter [GPa]: (43 - 32) / 2.
-pub const YOUNG_MODULUS_STEP_GPA: f64 = (GRADE_K_YOUNG_MODULUS_GPA - GRADE_I_YOUNG_MODULUS_GPA) / 2.0;
+pub(crate) const YOUNG_MODULUS_STEP_GPA: f64 = (GRADE_K_YOUNG_MODULUS_GPA - GRADE_I_YOUNG_MODULUS_GPA) / 2.0;
 
 /// Young's modulus E_s [Pa] of grade `grade` (`G`..=`T`), by the interpolation above.
 pub fn young_modulus(grade: char) -> Result<f64> {

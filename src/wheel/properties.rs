@@ -11,9 +11,9 @@ use crate::wheel::designation::{Designation, FEPA_F_MACROGRITS, MAX_STRUCTURE};
 use crate::wheel::grade;
 
 /// Random dense packing limit of spheres: V_g must stay below it.
-pub const DENSE_PACKING_LIMIT: f64 = 0.64;
+pub(crate) const DENSE_PACKING_LIMIT: f64 = 0.64;
 /// Smallest V_g the packing is meant for (a looser body is not a bonded wheel).
-pub const MIN_VOLUME_FRACTION: f64 = 0.2;
+pub(crate) const MIN_VOLUME_FRACTION: f64 = 0.2;
 
 /// Bulk properties of one wheel, SI units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -130,7 +130,7 @@ impl WheelProperties {
 
     /// Static (theoretical) surface grain density G_o = 6 V_g / (pi d_g^2) of a plane cut
     /// through the wheel body (Eq. 4) [1/m^2].
-    pub fn static_grain_density(&self) -> f64 {
+    pub(crate) fn static_grain_density(&self) -> f64 {
         6.0 * self.volume_fraction / (std::f64::consts::PI * self.mean_grain_diameter.powi(2))
     }
 
