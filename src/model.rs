@@ -79,9 +79,6 @@ pub struct ContactModel {
     wheels: Vec<WheelModel>,
 }
 
-/// Largest ensemble [-].
-pub(crate) const MAX_WHEELS: u32 = 64;
-
 impl ContactModel {
     /// Builds every wheel of the ensemble (packing, calibration, dressing, factorisation),
     /// wheel k from seed `packing.seed + k`, in parallel; the result does not depend on the

@@ -7,8 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-mod validate;
-pub use validate::{field, MAX_CUTTING_SPEED};
+pub mod field;
 
 /// All parameters of one model (one wheel, its dressing, the process and the solver).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -353,6 +352,9 @@ pub struct EnsembleParameters {
     /// Number of random wheels [-]. Default 4 (as the paper).
     pub wheels: u32,
 }
+
+/// Largest ensemble [-].
+pub const MAX_WHEELS: u32 = 64;
 
 impl Default for EnsembleParameters {
     fn default() -> Self {

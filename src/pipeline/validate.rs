@@ -1,0 +1,118 @@
+//! The one check of a user's parameters, at the boundary of the library
+//! (`ModelParameters::validate`; the loads have `Loads::check`). Each value is checked here
+//! once, under its [`Field`](crate::error::Field) of `parameters::field`: the error names its
+//! path, its name with the unit, the value and the range. What a range depends on (the grain
+//! size of the designation, the wheel diameter, the calibration grid) is resolved here too, by
+//! the same functions the build uses, which report under the same fields. It sits above the
+//! stages it calls, so that `parameters` depends on nothing.
+
+use crate::error::{Field, Result};
+use crate::geometry::Slice;
+use crate::parameters::field::*;
+use crate::parameters::{DressingParameters, ModelParameters, MAX_WHEELS};
+use crate::wheel::WheelProperties;
+
+/// Largest cutting speed v_s accepted [m/s]: beyond high-speed grinding (about 200 m/s).
+pub const MAX_CUTTING_SPEED: f64 = 500.0;
+
+fn optional(field: Field, value: Option<f64>, check: impl Fn(Field, f64) -> Result<f64>) -> Result<()> {
+    value.map_or(Ok(()), |v| check(field, v).map(|_| ()))
+}
+
+impl ModelParameters {
+    /// Checks every parameter once, with its field's path in the error: the wheel (the
+    /// designation and the bulk overrides against its grain size), the slice against the wheel,
+    /// packing, dressing, process, contact, solver, ensemble and baselines. The build and the
+    /// solves take parameters that passed.
+    pub fn validate(&self) -> Result<()> {
+        // The wheel: designation, E_s, nu_s (within the calibration table), density, mu_g.
+        let properties = WheelProperties::from_parameters(&self.wheel)?;
+        let d_g = properties.mean_grain_diameter;
+        // The beams are calibrated by the shipped table (MODEL.md section 3): V_g (the
+        // designation's structure) and nu_s within its grid.
+        let table = crate::calibration::shipped_table()?;
+        let within = |axis: &[f64], x: f64| {
+            axis.first().is_some_and(|lo| x >= *lo) && axis.last().is_some_and(|hi| x <= *hi)
+        };
+        let grid = |axis: &[f64]| {
+            format!("{} <= value <= {} (the calibration table's grid)", axis[0], axis[axis.len() - 1])
+        };
+        if !within(table.volume_fractions(), properties.volume_fraction) {
+            return Err(crate::Error::Designation {
+                designation: self.wheel.designation.clone(),
+                field: "structure",
+                value: format!("V_g = {}", properties.volume_fraction),
+                allowed: grid(table.volume_fractions()),
+            });
+        }
+        if !within(table.poisson_ratios(), properties.poisson_ratio) {
+            return Err(POISSON_RATIO.error(properties.poisson_ratio, grid(table.poisson_ratios())));
+        }
+        // The slice: d_s, b_s, h_s and its length, against d_g and d_s.
+        Slice::new(self, d_g)?;
+
+        let p = &self.packing;
+        PACKING_MARGIN.range(p.margin_in_grains, 0.5, 5.0)?;
+        BOND_TOLERANCE.range(p.bond_tolerance, 0.0, 0.2)?;
+        crate::packing::cache::CacheLocation::resolve(&p.cache)?;
+
+        let d = &self.dressing;
+        DRESSING_DEPTH.positive(d.depth, 1e-3)?;
+        DRESSING_FEED.positive(d.feed, 10e-3)?;
+        DRESSER_TIP_RADIUS.positive(d.tip_radius, 0.1)?;
+        DRESSER_WIDTH.positive(d.width, 0.1)?;
+        optional(DRESSING_OVERLAP, d.overlap, |f, u| f.range(u, 0.1, 100.0))?;
+        if d.depth >= d.tip_radius {
+            return Err(
+                DRESSING_DEPTH.error(d.depth, format!("0 < value < dresser tip radius {}", d.tip_radius))
+            );
+        }
+        // d_b given, or from the measured G_dyn through Eq. 3: both against the wheel.
+        crate::dressing::bond_fracture_depth(d, d_g, properties.volume_fraction)?;
+        if d.measured_grain_density.is_some() {
+            // A measured G_dyn beside a given d_b goes unused, but is checked all the same.
+            let measured = DressingParameters { bond_fracture_depth: None, ..d.clone() };
+            crate::dressing::bond_fracture_depth(&measured, d_g, properties.volume_fraction)?;
+        }
+
+        let q = &self.process;
+        CUTTING_SPEED.positive(q.cutting_speed, MAX_CUTTING_SPEED)?;
+        WORK_SPEED.positive(q.work_speed, q.cutting_speed)?;
+        // k_m is checked even when Eq. 24 is off and it goes unused.
+        MACHINE_STIFFNESS.positive(q.machine_stiffness, 1e15)?;
+        optional(MAX_UNCUT_CHIP_THICKNESS, q.max_uncut_chip_thickness, |f, h| f.range(h, 0.0, 1e-4))?;
+        GRIT_SPACING.positive(q.grit_spacing, 0.1)?;
+
+        let c = &self.contact;
+        // Grit tip radii are micrometres (paper Table 2: 27-29 um); a millimetre bounds them.
+        SHARPNESS_RADIUS.positive(c.sharpness_radius, 1e-3)?;
+        SHARPNESS_STD.range(c.sharpness_std, 0.0, 1e-3)?;
+        optional(YIELD_STRESS, c.yield_stress, |f, s| f.positive(s, 1e11))?;
+        // Johnson-Cook's state is checked even when sigma_y is given and it goes unused.
+        let jc = &c.johnson_cook;
+        PLASTIC_STRAIN.range(jc.plastic_strain, 0.0, 100.0)?;
+        STRAIN_RATE.positive(jc.strain_rate, 1e12)?;
+        REFERENCE_STRAIN_RATE.positive(jc.reference_strain_rate, 1e12)?;
+        TEMPERATURE.range(jc.temperature, 280.0, 1763.0)?;
+        CONTACT_DAMPING.range(c.damping, 0.0, 100.0)?;
+
+        let s = &self.solver;
+        TOLERANCE.positive(s.tolerance, 1.0)?;
+        if s.max_steps == 0 {
+            return Err(MAX_STEPS.error(s.max_steps, ">= 1"));
+        }
+        TIME_STEP_FRACTION.positive(s.time_step_fraction, 1.0)?;
+        DAMPING_RATIO.range(s.damping_ratio, 0.0, 100.0)?;
+
+        let n = self.ensemble.wheels;
+        if !(1..=MAX_WHEELS).contains(&n) {
+            return Err(WHEELS.error(n, format!("1 <= value <= {MAX_WHEELS}")));
+        }
+
+        let b = &self.baseline;
+        ROUGHNESS_FACTOR.positive(b.roughness_factor, 1e3)?;
+        WORKPIECE_YOUNG_MODULUS.positive(b.workpiece_young_modulus, 2e12)?;
+        WORKPIECE_POISSON_RATIO.range(b.workpiece_poisson_ratio, 0.0, 0.5)?;
+        Ok(())
+    }
+}
