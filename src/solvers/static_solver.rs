@@ -29,13 +29,11 @@ use super::{beam_stiffnesses, check_dof_vector, check_no_floating, BeamNetwork};
 use crate::body::{Body, DOFS_PER_ELEMENT};
 use crate::error::{Error, Result};
 
-/// Fill-reducing orderings tried before the factorisation.
+/// Fill-reducing ordering of the factorisation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ordering {
     /// faer's approximate minimum degree on the scalar matrix.
     MinimumDegree,
-    /// Recursive coordinate bisection of the elements with beam separators ordered last.
-    NestedDissection,
 }
 
 /// Size and cost of the factorisation, for reporting.
@@ -49,7 +47,7 @@ pub struct FactorStatistics {
     pub factor_nonzeros: usize,
     /// Memory of the factor's values [bytes] (8 per entry; index arrays not counted).
     pub factor_bytes: usize,
-    /// Fill-reducing ordering chosen (the one with the smaller factor).
+    /// Fill-reducing ordering used.
     pub ordering: Ordering,
     /// Wall time of assembly [s].
     pub assembly_seconds: f64,
@@ -85,7 +83,6 @@ impl StaticSolver {
 
     /// [`StaticSolver::new`] with the DOFs of the elements `window` (body numbering, free,
     /// each once) ordered last, so that [`StaticSolver::window_compliance`] can be used.
-    /// Both fill-reducing orderings are constrained alike.
     pub fn with_window(body: &Body, window: &[usize]) -> Result<Self> {
         let start = Instant::now();
         let network = BeamNetwork::new(body)?;
@@ -173,7 +170,7 @@ impl StaticSolver {
             )
             .map_err(symbolic_error)
         };
-        let amd = if window_dofs.is_empty() {
+        let symbolic = if window_dofs.is_empty() {
             factorize_symbolic_cholesky(
                 pattern,
                 Side::Lower,
@@ -198,14 +195,11 @@ impl StaticSolver {
             .map_err(symbolic_error)?;
             custom(&forward)?
         };
-        // Geometric nested dissection usually fills less on 3D bodies; keep the smaller factor.
-        let (forward, _) = nested_dissection(body, &reduced_element, &neighbours);
-        let dissected = custom(&forward)?;
-        let (symbolic, ordering) = if dissected.len_val() < amd.len_val() {
-            (dissected, Ordering::NestedDissection)
-        } else {
-            (amd, Ordering::MinimumDegree)
-        };
+        // A geometric nested dissection of the elements (bisection at the median of the
+        // longest extent, the bonded boundary layer as separator) was tried beside AMD until
+        // issue 11: it never gave the smaller factor (12-44% more entries on 384 wheels of
+        // both designations), so it is no longer computed (docs/BENCHMARKS.md).
+        let ordering = Ordering::MinimumDegree;
         let symbolic_seconds = start.elapsed().as_secs_f64();
 
         let start = Instant::now();
@@ -469,96 +463,6 @@ fn trailing_block(
     Ok(block)
 }
 
-/// Nested-dissection ordering of the reduced system from the element positions: split the
-/// elements at the median of their longest extent, order the two halves recursively and the
-/// separator (the elements of the first half bonded across) last; each element keeps its six
-/// DOFs together. Returns (forward, inverse) DOF permutations (forward[new] = old).
-fn nested_dissection(
-    body: &Body,
-    reduced_element: &[usize],
-    neighbours: &[Vec<usize>],
-) -> (Vec<usize>, Vec<usize>) {
-    const LEAF: usize = 32;
-    let free = neighbours.len();
-    let mut positions = vec![[0.0f64; 3]; free];
-    for (element, &r) in reduced_element.iter().enumerate() {
-        if r != usize::MAX {
-            let p = body.positions[element];
-            positions[r] = [p.x, p.y, p.z];
-        }
-    }
-    let mut order = Vec::with_capacity(free);
-    let mut stamp = vec![0usize; free];
-    let mut counter = 0usize;
-    // Explicit stack of tasks: a set to split, or a separator to emit after its halves.
-    enum Task {
-        Split(Vec<usize>),
-        Emit(Vec<usize>),
-    }
-    let mut tasks = vec![Task::Split((0..free).collect())];
-    while let Some(task) = tasks.pop() {
-        let mut set = match task {
-            Task::Emit(separator) => {
-                order.extend(separator);
-                continue;
-            }
-            Task::Split(set) => set,
-        };
-        if set.len() <= LEAF {
-            order.extend(set);
-            continue;
-        }
-        let mut low = [f64::MAX; 3];
-        let mut high = [f64::MIN; 3];
-        for &e in &set {
-            for c in 0..3 {
-                low[c] = low[c].min(positions[e][c]);
-                high[c] = high[c].max(positions[e][c]);
-            }
-        }
-        let axis = (0..3).max_by(|&i, &j| (high[i] - low[i]).total_cmp(&(high[j] - low[j]))).unwrap_or(0);
-        set.sort_by(|&i, &j| positions[i][axis].total_cmp(&positions[j][axis]).then(i.cmp(&j)));
-        let mut right = set.split_off(set.len() / 2);
-        let mut left = set;
-        // Separator: the boundary layer of whichever half has the smaller one.
-        counter += 2;
-        for &e in &left {
-            stamp[e] = counter - 1;
-        }
-        for &e in &right {
-            stamp[e] = counter;
-        }
-        let touches = |e: &usize, side: usize| neighbours[*e].iter().any(|&n| stamp[n] == side);
-        let left_boundary = left.iter().filter(|e| touches(e, counter)).count();
-        let right_boundary = right.iter().filter(|e| touches(e, counter - 1)).count();
-        let separator: Vec<usize>;
-        if left_boundary <= right_boundary {
-            let (s, rest): (Vec<usize>, Vec<usize>) = left.into_iter().partition(|e| touches(e, counter));
-            separator = s;
-            left = rest;
-        } else {
-            let (s, rest): (Vec<usize>, Vec<usize>) =
-                right.into_iter().partition(|e| touches(e, counter - 1));
-            separator = s;
-            right = rest;
-        }
-        // Popped in reverse: left first, then right, then the separator.
-        tasks.push(Task::Emit(separator));
-        tasks.push(Task::Split(right));
-        tasks.push(Task::Split(left));
-    }
-    let d = DOFS_PER_ELEMENT;
-    let mut forward = Vec::with_capacity(d * free);
-    for &e in &order {
-        forward.extend(d * e..d * e + d);
-    }
-    let mut inverse = vec![0usize; d * free];
-    for (new, &old) in forward.iter().enumerate() {
-        inverse[old] = new;
-    }
-    (forward, inverse)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -578,25 +482,6 @@ mod tests {
                 .collect(),
             clamped: (0..n).map(|i| i == 0).collect(),
             material: BeamMaterial { young_modulus: 1e9, poisson_ratio: 0.2 },
-        }
-    }
-
-    #[test]
-    fn nested_dissection_orders_every_dof_exactly_once() {
-        let body = chain();
-        let free = body.len() - 1;
-        let reduced: Vec<usize> = (0..body.len()).map(|i| i.wrapping_sub(1)).collect();
-        let mut neighbours: Vec<Vec<usize>> = (0..free).map(|j| vec![j]).collect();
-        for j in 0..free - 1 {
-            neighbours[j].push(j + 1);
-            neighbours[j + 1].push(j);
-        }
-        let (forward, inverse) = nested_dissection(&body, &reduced, &neighbours);
-        let mut seen = forward.clone();
-        seen.sort_unstable();
-        assert_eq!(seen, (0..6 * free).collect::<Vec<_>>());
-        for (new, &old) in forward.iter().enumerate() {
-            assert_eq!(inverse[old], new);
         }
     }
 
