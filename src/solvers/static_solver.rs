@@ -21,8 +21,9 @@ use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
     SymmetricOrdering,
 };
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::sparse::{FaerError, SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, Par, Side};
+
 use nalgebra::{DMatrix, Vector3};
 
 use super::{beam_stiffnesses, check_dof_vector, check_no_floating, BeamNetwork};
@@ -32,7 +33,8 @@ use crate::error::{Error, Result};
 /// Fill-reducing ordering of the factorisation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ordering {
-    /// faer's approximate minimum degree on the scalar matrix.
+    /// faer's approximate minimum degree on the element graph (6 x 6 blocks), each element's
+    /// DOFs kept together.
     MinimumDegree,
 }
 
@@ -158,43 +160,21 @@ impl StaticSolver {
         let pattern =
             SymbolicSparseColMatRef::new_checked(reduced_dofs, reduced_dofs, &col_ptr, None, &row_idx);
         let symbolic_error = |e| Error::Solver(format!("symbolic factorisation failed: {e:?}"));
-        let window_dofs = window_dofs(window, &reduced_element, d)?;
-        let custom = |forward: &[usize]| {
-            let (forward, inverse) = window_last(forward, &window_dofs, reduced_dofs);
-            let permutation = PermRef::new_checked(&forward, &inverse, reduced_dofs);
-            factorize_symbolic_cholesky(
-                pattern,
-                Side::Lower,
-                SymmetricOrdering::Custom(permutation),
-                CholeskySymbolicParams::default(),
-            )
-            .map_err(symbolic_error)
-        };
-        let symbolic = if window_dofs.is_empty() {
-            factorize_symbolic_cholesky(
-                pattern,
-                Side::Lower,
-                SymmetricOrdering::Amd,
-                CholeskySymbolicParams::default(),
-            )
-            .map_err(symbolic_error)?
-        } else {
-            // The ordering faer's SymmetricOrdering::Amd computes, then the window moved last.
-            let mut forward = vec![0usize; reduced_dofs];
-            let mut inverse = vec![0usize; reduced_dofs];
-            let mut buffer =
-                MemBuffer::try_new(amd::order_maybe_unsorted_scratch::<usize>(reduced_dofs, row_idx.len()))
-                    .map_err(|_| Error::Solver("out of memory for the ordering".into()))?;
-            amd::order_maybe_unsorted(
-                &mut forward,
-                &mut inverse,
-                pattern,
-                CholeskySymbolicParams::default().amd_params,
-                MemStack::new(&mut buffer),
-            )
-            .map_err(symbolic_error)?;
-            custom(&forward)?
-        };
+        let window_elements = window_elements(window, &reduced_element)?;
+        let window_dofs: Vec<usize> = window_elements.iter().flat_map(|&r| d * r..d * r + d).collect();
+        // Every bonded pair of elements couples all 6 x 6 of their DOFs, so the scalar graph is
+        // the element graph with each node repeated six times: an ordering of the elements, each
+        // element's DOFs kept together, orders K from a graph of 36 times fewer edges.
+        let element_order = minimum_degree(&neighbours, &window_elements).map_err(symbolic_error)?;
+        let (forward, inverse) = dof_permutation(&element_order, d);
+        let permutation = PermRef::new_checked(&forward, &inverse, reduced_dofs);
+        let symbolic = factorize_symbolic_cholesky(
+            pattern,
+            Side::Lower,
+            SymmetricOrdering::Custom(permutation),
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(symbolic_error)?;
         // A geometric nested dissection of the elements (bisection at the median of the
         // longest extent, the bonded boundary layer as separator) was tried beside AMD until
         // issue 11: it never gave the smaller factor (12-44% more entries on 384 wheels of
@@ -370,10 +350,10 @@ impl StaticSolver {
     }
 }
 
-/// The reduced DOFs of the window elements, element by element; errors on an element out of
+/// The reduced numbers of the window elements, in their order; errors on an element out of
 /// range, clamped, or given twice.
-fn window_dofs(window: &[usize], reduced_element: &[usize], d: usize) -> Result<Vec<usize>> {
-    let mut dofs = Vec::with_capacity(d * window.len());
+fn window_elements(window: &[usize], reduced_element: &[usize]) -> Result<Vec<usize>> {
+    let mut reduced = Vec::with_capacity(window.len());
     let mut seen = std::collections::HashSet::new();
     for &element in window {
         let r = *reduced_element.get(element).ok_or_else(|| {
@@ -386,25 +366,48 @@ fn window_dofs(window: &[usize], reduced_element: &[usize], d: usize) -> Result<
         if r == usize::MAX || !seen.insert(element) {
             return Err(Error::out_of_range("window_element", element as f64, "a free element, given once"));
         }
-        dofs.extend(d * r..d * r + d);
+        reduced.push(r);
     }
-    Ok(dofs)
+    Ok(reduced)
 }
 
-/// The permutation `forward` (forward[new] = old) with the DOFs `last` moved to the end, in
-/// their order; the others keep their relative order. Returns (forward, inverse).
-fn window_last(forward: &[usize], last: &[usize], n: usize) -> (Vec<usize>, Vec<usize>) {
-    let mut is_last = vec![false; n];
-    for &dof in last {
-        is_last[dof] = true;
+/// faer's approximate minimum degree ordering of the element graph (`neighbours[e]`: the
+/// elements bonded to element e and e itself, sorted), then the elements `last` moved to the
+/// end in their order, the others keeping their relative order. Returns the element order
+/// (order[new] = old).
+fn minimum_degree(neighbours: &[Vec<usize>], last: &[usize]) -> std::result::Result<Vec<usize>, FaerError> {
+    let n = neighbours.len();
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    col_ptr.push(0usize);
+    let mut row_idx = Vec::new();
+    for list in neighbours {
+        row_idx.extend_from_slice(list);
+        col_ptr.push(row_idx.len());
     }
-    let mut order: Vec<usize> = forward.iter().copied().filter(|&dof| !is_last[dof]).collect();
-    order.extend_from_slice(last);
+    let graph = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
+    let mut forward = vec![0usize; n];
     let mut inverse = vec![0usize; n];
-    for (new, &old) in order.iter().enumerate() {
+    let mut buffer = MemBuffer::try_new(amd::order_scratch::<usize>(n, row_idx.len()))
+        .map_err(|_| FaerError::OutOfMemory)?;
+    amd::order(&mut forward, &mut inverse, graph, amd::Control::default(), MemStack::new(&mut buffer))?;
+    let mut is_last = vec![false; n];
+    for &e in last {
+        is_last[e] = true;
+    }
+    let mut order: Vec<usize> = forward.into_iter().filter(|&e| !is_last[e]).collect();
+    order.extend_from_slice(last);
+    Ok(order)
+}
+
+/// The DOF permutation of an element order (order[new] = old), each element's `d` DOFs
+/// together and in their order. Returns (forward, inverse).
+fn dof_permutation(order: &[usize], d: usize) -> (Vec<usize>, Vec<usize>) {
+    let forward: Vec<usize> = order.iter().flat_map(|&e| d * e..d * e + d).collect();
+    let mut inverse = vec![0usize; forward.len()];
+    for (new, &old) in forward.iter().enumerate() {
         inverse[old] = new;
     }
-    (order, inverse)
+    (forward, inverse)
 }
 
 /// L_22, the trailing block of the factor L over the `window` DOFs, which the ordering put
