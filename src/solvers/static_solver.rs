@@ -34,8 +34,11 @@ use crate::error::{Error, Result};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ordering {
     /// faer's approximate minimum degree on the element graph (6 x 6 blocks), each element's
-    /// DOFs kept together.
+    /// DOFs kept together, the elements numbered in body order.
     MinimumDegree,
+    /// The same with the elements numbered in reverse order (AMD breaks ties by the
+    /// numbering).
+    MinimumDegreeReversed,
 }
 
 /// Size and cost of the factorisation, for reporting.
@@ -49,7 +52,7 @@ pub struct FactorStatistics {
     pub factor_nonzeros: usize,
     /// Memory of the factor's values [bytes] (8 per entry; index arrays not counted).
     pub factor_bytes: usize,
-    /// Fill-reducing ordering used.
+    /// Fill-reducing ordering used (of those tried, the one of fewer operations).
     pub ordering: Ordering,
     /// Wall time of assembly [s].
     pub assembly_seconds: f64,
@@ -165,7 +168,24 @@ impl StaticSolver {
         // Every bonded pair of elements couples all 6 x 6 of their DOFs, so the scalar graph is
         // the element graph with each node repeated six times: an ordering of the elements, each
         // element's DOFs kept together, orders K from a graph of 36 times fewer edges.
-        let element_order = minimum_degree(&neighbours, &window_elements).map_err(symbolic_error)?;
+        // AMD breaks ties by the numbering, and on these bodies the elements numbered in body
+        // order or in reverse give factors whose cost differs by up to a quarter either way:
+        // both are computed and the one of fewer operations kept (counted on the element graph).
+        let body_order: Vec<usize> = (0..free).collect();
+        let reversed: Vec<usize> = (0..free).rev().collect();
+        let mut chosen: Option<(f64, Vec<usize>, Ordering)> = None;
+        for (numbering, ordering) in
+            [(body_order, Ordering::MinimumDegree), (reversed, Ordering::MinimumDegreeReversed)]
+        {
+            let order = minimum_degree(&neighbours, &numbering, &window_elements).map_err(symbolic_error)?;
+            let work = factor_work(&neighbours, &order);
+            if chosen.as_ref().is_none_or(|(least, ..)| work < *least) {
+                chosen = Some((work, order, ordering));
+            }
+        }
+        // Two candidates were tried just above, so `chosen` is set.
+        let (_, element_order, ordering) =
+            chosen.ok_or_else(|| Error::Solver("internal: no ordering".into()))?;
         let (forward, inverse) = dof_permutation(&element_order, d);
         let permutation = PermRef::new_checked(&forward, &inverse, reduced_dofs);
         let symbolic = factorize_symbolic_cholesky(
@@ -179,7 +199,6 @@ impl StaticSolver {
         // longest extent, the bonded boundary layer as separator) was tried beside AMD until
         // issue 11: it never gave the smaller factor (12-44% more entries on 384 wheels of
         // both designations), so it is no longer computed (docs/BENCHMARKS.md).
-        let ordering = Ordering::MinimumDegree;
         let symbolic_seconds = start.elapsed().as_secs_f64();
 
         let start = Instant::now();
@@ -372,16 +391,27 @@ fn window_elements(window: &[usize], reduced_element: &[usize]) -> Result<Vec<us
 }
 
 /// faer's approximate minimum degree ordering of the element graph (`neighbours[e]`: the
-/// elements bonded to element e and e itself, sorted), then the elements `last` moved to the
-/// end in their order, the others keeping their relative order. Returns the element order
+/// elements bonded to element e and e itself, sorted) with the elements numbered by
+/// `numbering` (numbering[label] = element), then the elements `last` moved to the end in
+/// their order, the others keeping their relative order. Returns the element order
 /// (order[new] = old).
-fn minimum_degree(neighbours: &[Vec<usize>], last: &[usize]) -> std::result::Result<Vec<usize>, FaerError> {
+fn minimum_degree(
+    neighbours: &[Vec<usize>],
+    numbering: &[usize],
+    last: &[usize],
+) -> std::result::Result<Vec<usize>, FaerError> {
     let n = neighbours.len();
+    let mut label = vec![0usize; n];
+    for (l, &e) in numbering.iter().enumerate() {
+        label[e] = l;
+    }
     let mut col_ptr = Vec::with_capacity(n + 1);
     col_ptr.push(0usize);
     let mut row_idx = Vec::new();
-    for list in neighbours {
-        row_idx.extend_from_slice(list);
+    for &e in numbering {
+        let start = row_idx.len();
+        row_idx.extend(neighbours[e].iter().map(|&j| label[j]));
+        row_idx[start..].sort_unstable();
         col_ptr.push(row_idx.len());
     }
     let graph = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
@@ -394,9 +424,66 @@ fn minimum_degree(neighbours: &[Vec<usize>], last: &[usize]) -> std::result::Res
     for &e in last {
         is_last[e] = true;
     }
-    let mut order: Vec<usize> = forward.into_iter().filter(|&e| !is_last[e]).collect();
+    let mut order: Vec<usize> = forward.into_iter().map(|l| numbering[l]).filter(|&e| !is_last[e]).collect();
     order.extend_from_slice(last);
     Ok(order)
+}
+
+/// Operations of the Cholesky factorisation of K under the element order `order`
+/// (order[new] = old), up to a constant factor: the sum over the columns of L of their
+/// squared number of entries (supernode amalgamation not counted). From the elimination tree
+/// of the element graph and the row subtrees, which give each element column's number of
+/// blocks c (Davis, Direct Methods for Sparse Linear Systems, SIAM 2006, chapter 4); its six
+/// DOF columns have 6 (c - 1) + 6 - q entries, q = 0..5. Linear in the entries of the
+/// element factor (a few ms for a wheel).
+fn factor_work(neighbours: &[Vec<usize>], order: &[usize]) -> f64 {
+    const NONE: usize = usize::MAX;
+    let n = order.len();
+    let mut position = vec![0usize; n];
+    for (new, &old) in order.iter().enumerate() {
+        position[old] = new;
+    }
+    // Elimination tree (Liu's algorithm, with path compression through `ancestor`).
+    let mut parent = vec![NONE; n];
+    let mut ancestor = vec![NONE; n];
+    for k in 0..n {
+        for &j in &neighbours[order[k]] {
+            let mut i = position[j];
+            if i >= k {
+                continue;
+            }
+            while ancestor[i] != NONE && ancestor[i] != k {
+                let next = ancestor[i];
+                ancestor[i] = k;
+                i = next;
+            }
+            if ancestor[i] == NONE {
+                ancestor[i] = k;
+                parent[i] = k;
+            }
+        }
+    }
+    // Row k of L is the union of the tree paths from its entries of K up to k: each node on
+    // them gains one block in its column.
+    let mut blocks = vec![1usize; n];
+    let mut visited = vec![NONE; n];
+    for k in 0..n {
+        visited[k] = k;
+        for &j in &neighbours[order[k]] {
+            let mut i = position[j];
+            while i < k && visited[i] != k {
+                blocks[i] += 1;
+                visited[i] = k;
+                i = parent[i];
+            }
+        }
+    }
+    let d = DOFS_PER_ELEMENT;
+    blocks
+        .iter()
+        .flat_map(|&c| (0..d).map(move |q| (d * (c - 1) + d - q) as f64))
+        .map(|entries| entries * entries)
+        .sum()
 }
 
 /// The DOF permutation of an element order (order[new] = old), each element's `d` DOFs
@@ -486,6 +573,55 @@ mod tests {
             clamped: (0..n).map(|i| i == 0).collect(),
             material: BeamMaterial { young_modulus: 1e9, poisson_ratio: 0.2 },
         }
+    }
+
+    /// factor_work against a symbolic elimination on a dense boolean matrix of a 4 x 4 x 4
+    /// grid of elements bonded to their 6 neighbours, in a scrambled order.
+    #[test]
+    fn factor_work_equals_the_squared_column_counts_of_a_dense_elimination() {
+        let side = 4;
+        let n = side * side * side;
+        let index = |x: usize, y: usize, z: usize| x + side * (y + side * z);
+        let mut neighbours: Vec<Vec<usize>> = (0..n).map(|e| vec![e]).collect();
+        for z in 0..side {
+            for y in 0..side {
+                for x in 0..side {
+                    let e = index(x, y, z);
+                    for (dx, dy, dz) in [(1, 0, 0), (0, 1, 0), (0, 0, 1)] {
+                        if x + dx < side && y + dy < side && z + dz < side {
+                            let f = index(x + dx, y + dy, z + dz);
+                            neighbours[e].push(f);
+                            neighbours[f].push(e);
+                        }
+                    }
+                }
+            }
+        }
+        for list in &mut neighbours {
+            list.sort_unstable();
+        }
+        let order: Vec<usize> = (0..n).map(|k| (k * 37) % n).collect();
+        // Eliminate the element graph in that order: each pivot joins its later neighbours.
+        let mut coupled = vec![vec![false; n]; n];
+        for (e, list) in neighbours.iter().enumerate() {
+            for &f in list {
+                coupled[e][f] = true;
+            }
+        }
+        let mut expected = 0.0;
+        for (k, &pivot) in order.iter().enumerate() {
+            let later: Vec<usize> = order[k + 1..].iter().copied().filter(|&f| coupled[pivot][f]).collect();
+            for &a in &later {
+                for &b in &later {
+                    coupled[a][b] = true;
+                }
+            }
+            let blocks = 1 + later.len();
+            for q in 0..6 {
+                expected += ((6 * (blocks - 1) + 6 - q) as f64).powi(2);
+            }
+        }
+        assert_eq!(factor_work(&neighbours, &order), expected);
     }
 
     #[test]
