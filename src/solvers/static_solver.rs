@@ -1,8 +1,8 @@
 //! Static equilibrium K u = f of the linear beam network by a sparse Cholesky factorisation
-//! (faer, approximate-minimum-degree ordering), factored once per body and reused for every
-//! load (MODEL.md Section 7, "static"). Clamped elements' DOFs are eliminated (u = 0 there).
-//! The factorisation and solves run sequentially (`Par::Seq`), so results do not depend on
-//! the thread count.
+//! (faer; approximate-minimum-degree ordering of the element graph), factored once per body
+//! and reused for every load (MODEL.md Section 7, "static"). Clamped elements' DOFs are
+//! eliminated (u = 0 there). The factorisation and solves run sequentially (`Par::Seq`), so
+//! results do not depend on the thread count.
 //!
 //! A set of *window* elements can be ordered last. Their block of the factor, L_22, is then
 //! the Cholesky factor of the Schur complement S = K_22 - K_21 K_11^-1 K_12, and the inverse
