@@ -19,7 +19,9 @@ pub enum Error {
         allowed: String,
     },
     /// A model parameter or a load outside its allowed range (or NaN), as found by
-    /// [`crate::parameters::ModelParameters::validate`] and [`crate::parameters::Loads::check`].
+    /// [`crate::parameters::ModelParameters::validate`] and [`crate::parameters::Loads::check`],
+    /// or a load a solve cannot balance (a_e <= 0, mu > 2, beyond what the tips carry, a
+    /// contact at the window's guard).
     #[error("{name} = {value} is out of range: allowed {allowed}")]
     Parameter {
         /// Where the value lives, e.g. `ModelParameters.geometry.slice_length` or

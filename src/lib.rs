@@ -17,8 +17,9 @@
 //! from_packings, solve) with [`parameters::ModelParameters`] (checked by
 //! `ModelParameters::validate`) and [`parameters::Loads`]; one wheel's stages in
 //! [`pipeline`]; the solvers, body and packing types the tests drive directly; the validation
-//! cases and the report. Everything else is `pub(crate)`; a type stays public when a public
-//! signature carries it.
+//! cases and the report. What nothing outside the crate uses is `pub(crate)`, but for a type
+//! that a public signature carries and a few documented helpers (the unit conversions, the
+//! paper's process table, the calibration-grid regeneration, Eq. 21 as a function).
 
 // `!(x > 0.0)` is this crate's check that refuses NaN along with the non-positive values
 // (`x <= 0.0` would let NaN through); clippy would rewrite it with partial_cmp, less clearly.

@@ -9,7 +9,7 @@ use crate::parameters::{JohnsonCookState, Loads, ProcessParameters};
 /// Johnson-Cook effective yield stress (paper Eq. 27, tool-steel constants as printed, m = 1)
 /// [Pa]: [1860 + 477 eps^0.18] [1 + 0.012 ln(rate / rate_0)] [1 - (T - 280)/(1763 - 280)] MPa.
 /// The state is one that `ModelParameters::validate` passed.
-pub fn johnson_cook(state: &JohnsonCookState) -> f64 {
+pub(crate) fn johnson_cook(state: &JohnsonCookState) -> f64 {
     let hardening = 1860.0 + 477.0 * state.plastic_strain.powf(0.18);
     let rate = 1.0 + 0.012 * (state.strain_rate / state.reference_strain_rate).ln();
     let thermal = 1.0 - (state.temperature - 280.0) / (1763.0 - 280.0);
@@ -56,7 +56,8 @@ pub(crate) struct LoadCase {
     pub force_ratio: f64,
 }
 
-/// The checks of the loads and the effective depth of cut (Eq. 24) they give.
+/// The effective depth of cut (Eq. 24) and the force ratio (Eq. 19) of the loads (their range
+/// check, `Loads::check`, is in `parameters::field`).
 impl Loads {
     /// The load case of these loads under the process `p` (which passed
     /// `ModelParameters::validate`): the loads checked, a_e and mu.
@@ -70,7 +71,7 @@ impl Loads {
 
     /// a_e for `loads` (Eq. 24, or a_e = a), checked: positive whenever there is a load [m].
     /// `p` passed `ModelParameters::validate`.
-    pub fn effective_depth(&self, p: &ProcessParameters) -> Result<f64> {
+    pub(crate) fn effective_depth(&self, p: &ProcessParameters) -> Result<f64> {
         self.check()?;
         let loads = self;
         let a_e = if p.use_machine_stiffness {

@@ -77,6 +77,7 @@ pub fn case_row(
     parameters: &ModelParameters,
     outputs: &ContactOutputs,
 ) -> Result<CaseRow> {
+    parameters.validate()?;
     let properties = WheelProperties::from_parameters(&parameters.wheel)?;
     let e_star = contact_modulus(properties.young_modulus, properties.poisson_ratio, &parameters.baseline);
     let rowe_qi = rowe_qi_contact_length(

@@ -39,14 +39,38 @@ fn imports() -> BTreeMap<String, BTreeSet<String>> {
         // Unit tests may reach anywhere; they come last in a file.
         let code = text.split("#[cfg(test)]\nmod tests").next().unwrap();
         let deps = graph.entry(top.clone()).or_default();
-        for line in code.lines().filter(|l| !l.trim_start().starts_with("//")) {
-            for (i, _) in line.match_indices("crate::") {
-                let name: String =
-                    line[i + 7..].chars().take_while(|c| c.is_ascii_lowercase() || *c == '_').collect();
-                if !name.is_empty() && name != top {
-                    deps.insert(name);
+        let code: String =
+            code.lines().filter(|l| !l.trim_start().starts_with("//")).collect::<Vec<_>>().join("\n");
+        let ident = |s: &str| -> String {
+            s.trim_start().chars().take_while(|c| c.is_ascii_lowercase() || *c == '_').collect()
+        };
+        for (i, _) in code.match_indices("crate::") {
+            let rest = &code[i + 7..];
+            // `crate::{a::X, b::{Y, Z}}` names a and b: the first segment of each item of the
+            // group at its top level.
+            let names = match rest.strip_prefix('{') {
+                Some(group) => {
+                    let (mut depth, mut items, mut start) = (0usize, Vec::new(), 0usize);
+                    for (k, c) in group.char_indices() {
+                        match c {
+                            '{' => depth += 1,
+                            '}' if depth == 0 => {
+                                items.push(ident(&group[start..k]));
+                                break;
+                            }
+                            '}' => depth -= 1,
+                            ',' if depth == 0 => {
+                                items.push(ident(&group[start..k]));
+                                start = k + 1;
+                            }
+                            _ => {}
+                        }
+                    }
+                    items
                 }
-            }
+                None => vec![ident(rest)],
+            };
+            deps.extend(names.into_iter().filter(|n| !n.is_empty() && *n != top));
         }
     }
     graph

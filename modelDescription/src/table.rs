@@ -796,10 +796,22 @@ mod tests {
         }
     }
 
+    /// The defaults with every parameter in use: validate skips a value that an explicit
+    /// alternative overrides (Johnson-Cook's state under a given sigma_y, G_dyn under a given
+    /// d_b, the explicit solver's settings with the static one).
+    fn every_value_used() -> ModelParameters {
+        let mut p = ModelParameters::default();
+        p.contact.yield_stress = None;
+        p.dressing.bond_fracture_depth = None;
+        p.solver.kind = grinding_contact::parameters::SolverKind::Explicit;
+        assert!(p.validate().is_ok());
+        p
+    }
+
     /// The error of a bad value set through variable `v`: validate's for a parameter, the
     /// loads' check for an input.
     fn error_of(v: &Variable, bad: f64) -> Option<grinding_contact::Error> {
-        let (mut p, mut l) = (ModelParameters::default(), Loads::default());
+        let (mut p, mut l) = (every_value_used(), Loads::default());
         match v.access {
             Access::ParameterReal { set, .. } => set(&mut p, bad),
             Access::ParameterInteger { set, .. } => set(&mut p, bad as i32),
@@ -829,6 +841,28 @@ mod tests {
         }
         assert!(checked >= 30, "only {checked} variables checked");
         assert!(ModelParameters::default().validate().is_ok() && Loads::default().check().is_ok());
+    }
+
+    #[test]
+    fn a_declared_bound_the_library_refuses_is_refused_naming_its_variables_field() {
+        use grinding_contact::Error;
+        // The FMU lets every value within the declared [min, max] through to the build; where
+        // the library's range is narrower, the error must still name the variable.
+        let mut refused = Vec::new();
+        for v in variables() {
+            for bound in [v.min, v.max].into_iter().flatten().filter(|b| b.is_finite()) {
+                match error_of(&v, bound) {
+                    None => {}
+                    Some(Error::Parameter { path, .. }) => {
+                        assert_eq!(path, v.field, "{} = {bound}", v.name);
+                        refused.push(format!("{} = {bound}", v.name));
+                    }
+                    Some(other) => panic!("{} = {bound}: {other:?}", v.name),
+                }
+            }
+        }
+        // Some bounds are refused (e.g. nu_s = 0.5, h_s = 0, nWheels = 1000).
+        assert!(refused.len() >= 10, "{refused:?}");
     }
 
     #[test]

@@ -143,7 +143,7 @@ pub struct Equilibrium {
 
 /// What a solver ended with, from which [`Equilibrium::report`] makes the balanced state:
 /// per candidate its loaded z, force, penetration and side, and the state's figures.
-pub struct Balance<'a> {
+pub(crate) struct Balance<'a> {
     /// Level of the workpiece face [m].
     pub face: f64,
     /// delta_MAX [m].
@@ -169,8 +169,9 @@ pub struct Balance<'a> {
 impl Equilibrium {
     /// The balanced state of `balance`: the grits with a force are in contact, l_c spans
     /// their z (paper Section 3.4), and a penetration beyond a grit's tip is flagged by the
-    /// law. The one builder of the static and the explicit solver.
-    pub fn report(balance: Balance, candidates: &[Candidate], law: &impl GritLaw) -> Self {
+    /// law. The one builder of a loaded state, for the static and the explicit solver (the
+    /// unloaded state, no grit in contact, is written out where F = 0 is met).
+    pub(crate) fn report(balance: Balance, candidates: &[Candidate], law: &impl GritLaw) -> Self {
         let mut contacts = Vec::new();
         let mut overloaded = false;
         for (j, candidate) in candidates.iter().enumerate() {

@@ -4,12 +4,12 @@
 //! path, its name with the unit, the value and the range. What a range depends on (the grain
 //! size of the designation, the wheel diameter, the calibration grid) is resolved here too, by
 //! the same functions the build uses, which report under the same fields. It sits above the
-//! stages it calls, so that `parameters` depends on nothing.
+//! stages it calls, so that `parameters` depends on `error` alone.
 
 use crate::error::{Field, Result};
 use crate::geometry::Slice;
 use crate::parameters::field::*;
-use crate::parameters::{DressingParameters, ModelParameters, MAX_WHEELS};
+use crate::parameters::{ModelParameters, SolverKind, MAX_WHEELS};
 use crate::wheel::WheelProperties;
 
 /// Largest cutting speed v_s accepted [m/s]: beyond high-speed grinding (about 200 m/s).
@@ -54,7 +54,10 @@ impl ModelParameters {
         let p = &self.packing;
         PACKING_MARGIN.range(p.margin_in_grains, 0.5, 5.0)?;
         BOND_TOLERANCE.range(p.bond_tolerance, 0.0, 0.2)?;
-        crate::packing::cache::CacheLocation::resolve(&p.cache)?;
+        // The setting itself; the environment's default location is the cache's concern.
+        if !p.cache.is_empty() {
+            crate::packing::cache::CacheLocation::resolve(&p.cache)?;
+        }
 
         let d = &self.dressing;
         DRESSING_DEPTH.positive(d.depth, 1e-3)?;
@@ -69,17 +72,17 @@ impl ModelParameters {
         }
         // d_b given, or from the measured G_dyn through Eq. 3: both against the wheel.
         crate::dressing::bond_fracture_depth(d, d_g, properties.volume_fraction)?;
-        if d.measured_grain_density.is_some() {
-            // A measured G_dyn beside a given d_b goes unused, but is checked all the same.
-            let measured = DressingParameters { bond_fracture_depth: None, ..d.clone() };
-            crate::dressing::bond_fracture_depth(&measured, d_g, properties.volume_fraction)?;
-        }
+        // (A measured G_dyn beside a given d_b goes unused and unchecked.)
 
         let q = &self.process;
         CUTTING_SPEED.positive(q.cutting_speed, MAX_CUTTING_SPEED)?;
         WORK_SPEED.positive(q.work_speed, q.cutting_speed)?;
-        // k_m is checked even when Eq. 24 is off and it goes unused.
-        MACHINE_STIFFNESS.positive(q.machine_stiffness, 1e15)?;
+        // A value that an explicit alternative overrides is not used and not checked: k_m
+        // when Eq. 24 is off, Johnson-Cook's state when sigma_y is given, the explicit
+        // solver's settings with the static solver (as before the checks moved here).
+        if q.use_machine_stiffness {
+            MACHINE_STIFFNESS.positive(q.machine_stiffness, 1e15)?;
+        }
         optional(MAX_UNCUT_CHIP_THICKNESS, q.max_uncut_chip_thickness, |f, h| f.range(h, 0.0, 1e-4))?;
         GRIT_SPACING.positive(q.grit_spacing, 0.1)?;
 
@@ -88,21 +91,26 @@ impl ModelParameters {
         SHARPNESS_RADIUS.positive(c.sharpness_radius, 1e-3)?;
         SHARPNESS_STD.range(c.sharpness_std, 0.0, 1e-3)?;
         optional(YIELD_STRESS, c.yield_stress, |f, s| f.positive(s, 1e11))?;
-        // Johnson-Cook's state is checked even when sigma_y is given and it goes unused.
-        let jc = &c.johnson_cook;
-        PLASTIC_STRAIN.range(jc.plastic_strain, 0.0, 100.0)?;
-        STRAIN_RATE.positive(jc.strain_rate, 1e12)?;
-        REFERENCE_STRAIN_RATE.positive(jc.reference_strain_rate, 1e12)?;
-        TEMPERATURE.range(jc.temperature, 280.0, 1763.0)?;
-        CONTACT_DAMPING.range(c.damping, 0.0, 100.0)?;
+        if c.yield_stress.is_none() {
+            let jc = &c.johnson_cook;
+            PLASTIC_STRAIN.range(jc.plastic_strain, 0.0, 100.0)?;
+            STRAIN_RATE.positive(jc.strain_rate, 1e12)?;
+            REFERENCE_STRAIN_RATE.positive(jc.reference_strain_rate, 1e12)?;
+            TEMPERATURE.range(jc.temperature, 280.0, 1763.0)?;
+        }
 
         let s = &self.solver;
-        TOLERANCE.positive(s.tolerance, 1.0)?;
-        if s.max_steps == 0 {
-            return Err(MAX_STEPS.error(s.max_steps, ">= 1"));
+        // The static iteration takes max(tolerance, 1e-12): 0 is allowed there.
+        TOLERANCE.range(s.tolerance, 0.0, 1.0)?;
+        if s.kind == SolverKind::Explicit {
+            TOLERANCE.positive(s.tolerance, 1.0)?;
+            if s.max_steps == 0 {
+                return Err(MAX_STEPS.error(s.max_steps, ">= 1"));
+            }
+            TIME_STEP_FRACTION.positive(s.time_step_fraction, 1.0)?;
+            DAMPING_RATIO.range(s.damping_ratio, 0.0, 100.0)?;
+            CONTACT_DAMPING.range(c.damping, 0.0, 100.0)?;
         }
-        TIME_STEP_FRACTION.positive(s.time_step_fraction, 1.0)?;
-        DAMPING_RATIO.range(s.damping_ratio, 0.0, 100.0)?;
 
         let n = self.ensemble.wheels;
         if !(1..=MAX_WHEELS).contains(&n) {

@@ -23,6 +23,7 @@ use rayon::prelude::*;
 use super::{beam_stiffnesses, check_dof_vector, BeamNetwork};
 use crate::body::{Body, DOFS_PER_ELEMENT};
 use crate::error::{check_positive, check_range, Error, Result};
+use crate::parameters::field::{DAMPING_RATIO, TIME_STEP_FRACTION, TOLERANCE};
 
 /// DOFs per task of the per-DOF loops of a time step: fixed, so that the balance sums run in
 /// the same order whatever the thread count.
@@ -129,9 +130,10 @@ impl ExplicitSolver {
     /// Prepares the beams, masses and the stable time step. Errors on an inconsistent body,
     /// a non-positive mass or inertia of a free element, or out-of-range settings.
     pub fn new(body: &Body, settings: ExplicitSettings) -> Result<Self> {
-        check_positive("time_step_fraction", settings.time_step_fraction, 1.0)?;
-        check_range("damping_ratio", settings.damping_ratio, 0.0, 100.0)?;
-        check_positive("tolerance", settings.tolerance, 1.0)?;
+        // The fields that come from SolverParameters report under their parameter's field.
+        TIME_STEP_FRACTION.positive(settings.time_step_fraction, 1.0)?;
+        DAMPING_RATIO.range(settings.damping_ratio, 0.0, 100.0)?;
+        TOLERANCE.positive(settings.tolerance, 1.0)?;
         check_range("kinetic_energy_tolerance", settings.kinetic_energy_tolerance, 0.0, 1.0)?;
         if let Some(omega) = settings.fundamental_angular_frequency {
             check_positive("fundamental_angular_frequency_rad_per_s", omega, f64::MAX)?;

@@ -4,7 +4,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::parameters::field::{DENSITY, GRAIN_SIZE_HALF_RANGE, POISSON_RATIO, YOUNG_MODULUS};
+use crate::parameters::field::{
+    DENSITY, GRAIN_SIZE_HALF_RANGE, MEASURED_GRAIN_DENSITY, POISSON_RATIO, YOUNG_MODULUS,
+};
 use crate::parameters::WheelParameters;
 use crate::units::mm_to_m;
 use crate::wheel::designation::{Designation, FEPA_F_MACROGRITS, MAX_STRUCTURE};
@@ -141,11 +143,7 @@ impl WheelProperties {
         let g_o = self.static_grain_density();
         let g = measured_grain_density;
         if !(g.is_finite() && g > 0.0 && g <= g_o) {
-            return Err(Error::out_of_range(
-                "measured_grain_density_per_m2",
-                g,
-                format!("0 < value <= G_o = {g_o} (Eq. 4)"),
-            ));
+            return Err(MEASURED_GRAIN_DENSITY.error(g, format!("0 < value <= G_o = {g_o} (Eq. 4)")));
         }
         Ok(self.mean_grain_diameter * (1.0 - g / g_o))
     }
