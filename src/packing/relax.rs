@@ -236,33 +236,38 @@ impl SoftSpheres {
 
     /// Harmonic repulsive forces at scale s.
     fn compute_forces(&mut self, scale: f64) {
-        for f in &mut self.force {
-            *f = [0.0; 3];
-        }
-        for i in 0..self.pos.len() {
-            let pi = self.pos[i];
-            let ri = scale * self.base_radius[i];
+        // Local slices: the stores into `force` cannot alias the other arrays' pointers, so
+        // they are not reloaded through `self` at every pair.
+        let box_len = self.box_len;
+        let pos = &self.pos[..];
+        let base_radius = &self.base_radius[..];
+        let partners = &self.partners[..];
+        let force = &mut self.force[..];
+        force.fill([0.0; 3]);
+        for (i, row) in self.partner_start.windows(2).enumerate() {
+            let pi = pos[i];
+            let ri = scale * base_radius[i];
             // The force on i is summed in registers: no store-load chain through memory.
             let mut fi = [0.0; 3];
-            let (a, b) = (self.partner_start[i] as usize, self.partner_start[i + 1] as usize);
-            for &j in &self.partners[a..b] {
+            for &j in &partners[row[0] as usize..row[1] as usize] {
                 let j = j as usize;
-                let pj = self.pos[j];
-                let d: [f64; 3] = std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
+                let pj = pos[j];
+                let d: [f64; 3] = std::array::from_fn(|k| min_image(pj[k] - pi[k], box_len[k]));
                 let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                let sum = ri + scale * self.base_radius[j];
+                let sum = ri + scale * base_radius[j];
                 // Branch-free: about half the listed pairs touch, at random, so a branch on
                 // contact would be mispredicted half the time; non-touching pairs add zeros.
                 let r = r2.sqrt().max(1e-12);
                 let overlap = (sum - r).max(0.0);
                 let k = overlap / r;
+                let fj = &mut force[j];
                 for c in 0..3 {
                     let f = k * d[c];
                     fi[c] -= f;
-                    self.force[j][c] += f;
+                    fj[c] += f;
                 }
             }
-            for (f, g) in self.force[i].iter_mut().zip(fi) {
+            for (f, g) in force[i].iter_mut().zip(fi) {
                 *f += g;
             }
         }
