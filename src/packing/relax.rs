@@ -46,6 +46,9 @@ pub(super) struct SoftSpheres {
     cell_start: Vec<u32>,
     cell_items: Vec<u32>,
     cell_of: Vec<u32>,
+    /// Centre and base radius of `cell_items[k]` at slot k: the candidates of a cell are read
+    /// contiguously, not gathered.
+    cell_sorted: Vec<[f64; 4]>,
 }
 
 /// Minimum image of a separation, valid for |d| < 1.5 len: positions are wrapped at every
@@ -91,6 +94,7 @@ impl SoftSpheres {
             cell_start: Vec::new(),
             cell_items: Vec::new(),
             cell_of: Vec::new(),
+            cell_sorted: Vec::new(),
         }
     }
 
@@ -139,6 +143,12 @@ impl SoftSpheres {
             self.cell_items[fill[c] as usize] = i as u32;
             fill[c] += 1;
         }
+        let (pos, base_radius) = (&self.pos, &self.base_radius);
+        self.cell_sorted.clear();
+        self.cell_sorted.extend(self.cell_items.iter().map(|&i| {
+            let p = pos[i as usize];
+            [p[0], p[1], p[2], base_radius[i as usize]]
+        }));
         // Distinct neighbour offsets per axis (fewer than 3 cells: no duplicates).
         let offsets = |m: usize| -> &'static [isize] {
             match m {
@@ -153,6 +163,8 @@ impl SoftSpheres {
         let half_shell = nc.iter().all(|&m| m >= 3);
         let mut row: Vec<u32> = Vec::new();
         let mut cells = [(0usize, false); 27];
+        let box_len = self.box_len;
+        let reach_factor = factor * scale;
         for i in 0..n {
             let c = self.cell_of[i] as usize;
             let cz = c % nc[2];
@@ -185,11 +197,11 @@ impl SoftSpheres {
             let ri = self.base_radius[i];
             for &(cell, need_greater) in &cells[..n_cells_around] {
                 let (a, b) = (self.cell_start[cell] as usize, self.cell_start[cell + 1] as usize);
-                for &j in &self.cell_items[a..b] {
-                    let pj = self.pos[j as usize];
-                    let d: [f64; 3] = std::array::from_fn(|k| min_image(pj[k] - pi[k], self.box_len[k]));
+                for (&j, q) in self.cell_items[a..b].iter().zip(&self.cell_sorted[a..b]) {
+                    let d: [f64; 3] = std::array::from_fn(|k| min_image(q[k] - pi[k], box_len[k]));
                     let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                    let reach = factor * scale * (ri + self.base_radius[j as usize]) + extra;
+                    // factor * scale * (r_i + r_j) + extra, the product taken first as before.
+                    let reach = reach_factor * (ri + q[3]) + extra;
                     // Branch-free append: write always, keep if within reach.
                     row[len] = j;
                     len += usize::from(r2 < reach * reach && (!need_greater || j as usize > i));
