@@ -27,8 +27,9 @@ pub(super) struct Relaxation {
 
 /// The spheres, their dynamics state and the neighbour structures (no allocation per step).
 pub(super) struct SoftSpheres {
-    /// Centres, wrapped into the box at every list build.
-    pub pos: Vec<[f64; 3]>,
+    /// Centre (x, y, z), wrapped into the box at every list build, and base radius (the
+    /// fourth entry): a partner's data in one aligned 32-byte load in the force loop.
+    pub pos: Vec<[f64; 4]>,
     vel: Vec<[f64; 3]>,
     force: Vec<[f64; 3]>,
     /// Radius at scale 1 (final radius / mean diameter); the radius at scale s is s * this.
@@ -40,7 +41,7 @@ pub(super) struct SoftSpheres {
     partner_start: Vec<u32>,
     partners: Vec<u32>,
     pairs: Vec<[u32; 2]>,
-    pos_at_build: Vec<[f64; 3]>,
+    pos_at_build: Vec<[f64; 4]>,
     scale_at_build: f64,
     list_valid: bool,
     cell_start: Vec<u32>,
@@ -78,6 +79,7 @@ impl SoftSpheres {
     pub fn new(pos: Vec<[f64; 3]>, base_radius: Vec<f64>, box_len: [f64; 3]) -> Self {
         let n = pos.len();
         let max_base_radius = base_radius.iter().fold(0.0_f64, |m, &r| m.max(r));
+        let pos: Vec<[f64; 4]> = pos.iter().zip(&base_radius).map(|(p, &r)| [p[0], p[1], p[2], r]).collect();
         Self {
             vel: vec![[0.0; 3]; n],
             force: vec![[0.0; 3]; n],
@@ -111,7 +113,8 @@ impl SoftSpheres {
         out.clear();
         let n = self.pos.len();
         for i in 0..n {
-            self.pos[i] = self.wrapped(i);
+            let u = self.wrapped(i);
+            self.pos[i][..3].copy_from_slice(&u);
         }
         let cutoff = 2.0 * factor * scale * self.max_base_radius + extra;
         let mut nc = [1usize; 3];
@@ -143,12 +146,9 @@ impl SoftSpheres {
             self.cell_items[fill[c] as usize] = i as u32;
             fill[c] += 1;
         }
-        let (pos, base_radius) = (&self.pos, &self.base_radius);
+        let pos = &self.pos;
         self.cell_sorted.clear();
-        self.cell_sorted.extend(self.cell_items.iter().map(|&i| {
-            let p = pos[i as usize];
-            [p[0], p[1], p[2], base_radius[i as usize]]
-        }));
+        self.cell_sorted.extend(self.cell_items.iter().map(|&i| pos[i as usize]));
         // Distinct neighbour offsets per axis (fewer than 3 cells: no duplicates).
         let offsets = |m: usize| -> &'static [isize] {
             match m {
@@ -266,7 +266,7 @@ impl SoftSpheres {
                 let pj = pos[j];
                 let d: [f64; 3] = std::array::from_fn(|k| min_image(pj[k] - pi[k], box_len[k]));
                 let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                let sum = ri + scale * base_radius[j];
+                let sum = ri + scale * pj[3];
                 // Branch-free: about half the listed pairs touch, at random, so a branch on
                 // contact would be mispredicted half the time; non-touching pairs add zeros.
                 let r = r2.sqrt().max(1e-12);
