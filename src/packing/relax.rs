@@ -47,6 +47,8 @@ pub(super) struct SoftSpheres {
     cell_start: Vec<u32>,
     cell_items: Vec<u32>,
     cell_of: Vec<u32>,
+    /// Slot of sphere i in `cell_items`.
+    slot_of: Vec<u32>,
     /// Centre and base radius of `cell_items[k]` at slot k: the candidates of a cell are read
     /// contiguously, not gathered.
     cell_sorted: Vec<[f64; 4]>,
@@ -96,6 +98,7 @@ impl SoftSpheres {
             cell_start: Vec::new(),
             cell_items: Vec::new(),
             cell_of: Vec::new(),
+            slot_of: Vec::new(),
             cell_sorted: Vec::new(),
         }
     }
@@ -140,10 +143,13 @@ impl SoftSpheres {
         }
         self.cell_items.clear();
         self.cell_items.resize(n, 0);
+        self.slot_of.clear();
+        self.slot_of.resize(n, 0);
         let mut fill: Vec<u32> = self.cell_start[..n_cells].to_vec();
         for i in 0..n {
             let c = self.cell_of[i] as usize;
             self.cell_items[fill[c] as usize] = i as u32;
+            self.slot_of[i] = fill[c];
             fill[c] += 1;
         }
         let pos = &self.pos;
@@ -162,7 +168,8 @@ impl SoftSpheres {
         // neighbour cell is visited and j > i selects the pair once.
         let half_shell = nc.iter().all(|&m| m >= 3);
         let mut row: Vec<u32> = Vec::new();
-        let mut cells = [(0usize, false); 27];
+        // The slot ranges to search around i, and whether j > i must be tested in each.
+        let mut cells = [(0usize, 0usize, false); 27];
         let box_len = self.box_len;
         let reach_factor = factor * scale;
         for i in 0..n {
@@ -177,16 +184,22 @@ impl SoftSpheres {
                 for &oy in offsets(nc[1]) {
                     let y = (cy as isize + oy).rem_euclid(nc[1] as isize) as usize;
                     for &oz in offsets(nc[2]) {
-                        let forward = (ox, oy, oz) > (0, 0, 0);
                         if half_shell && (ox, oy, oz) < (0, 0, 0) {
                             continue;
                         }
                         let z = (cz as isize + oz).rem_euclid(nc[2] as isize) as usize;
                         let cell = (x * nc[1] + y) * nc[2] + z;
+                        let (mut a, b) = (self.cell_start[cell] as usize, self.cell_start[cell + 1] as usize);
                         // Pairs in this cell need j > i unless it is a forward half-shell cell.
-                        cells[n_cells_around] = (cell, !(half_shell && forward));
+                        // In the half shell's home cell those are the slots after i's (a cell's
+                        // slots are in increasing index): no test.
+                        let home = (ox, oy, oz) == (0, 0, 0);
+                        if half_shell && home {
+                            a = self.slot_of[i] as usize + 1;
+                        }
+                        cells[n_cells_around] = (a, b, !half_shell);
                         n_cells_around += 1;
-                        candidates += (self.cell_start[cell + 1] - self.cell_start[cell]) as usize;
+                        candidates += b - a;
                     }
                 }
             }
@@ -195,16 +208,26 @@ impl SoftSpheres {
             let mut len = 0;
             let pi = self.pos[i];
             let ri = self.base_radius[i];
-            for &(cell, need_greater) in &cells[..n_cells_around] {
-                let (a, b) = (self.cell_start[cell] as usize, self.cell_start[cell + 1] as usize);
-                for (&j, q) in self.cell_items[a..b].iter().zip(&self.cell_sorted[a..b]) {
-                    let d: [f64; 3] = std::array::from_fn(|k| min_image(q[k] - pi[k], box_len[k]));
-                    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                    // factor * scale * (r_i + r_j) + extra, the product taken first as before.
-                    let reach = reach_factor * (ri + q[3]) + extra;
-                    // Branch-free append: write always, keep if within reach.
-                    row[len] = j;
-                    len += usize::from(r2 < reach * reach && (!need_greater || j as usize > i));
+            let within = |q: &[f64; 4]| {
+                let d: [f64; 3] = std::array::from_fn(|k| min_image(q[k] - pi[k], box_len[k]));
+                let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                // factor * scale * (r_i + r_j) + extra, the product taken first as before.
+                let reach = reach_factor * (ri + q[3]) + extra;
+                r2 < reach * reach
+            };
+            for &(a, b, need_greater) in &cells[..n_cells_around] {
+                let slots = self.cell_items[a..b].iter().zip(&self.cell_sorted[a..b]);
+                // Branch-free append: write always, keep if within reach.
+                if need_greater {
+                    for (&j, q) in slots {
+                        row[len] = j;
+                        len += usize::from(within(q) && j as usize > i);
+                    }
+                } else {
+                    for (&j, q) in slots {
+                        row[len] = j;
+                        len += usize::from(within(q));
+                    }
                 }
             }
             out.extend(row[..len].iter().map(|&j| [i as u32, j]));
