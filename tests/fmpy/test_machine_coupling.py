@@ -104,7 +104,11 @@ def test_steady_pass_equals_grinding_contact_alone_at_the_same_loads(system, run
     # The infeed passes, springs in series (docs/MACHINE.md M6, M7): pass p meets the stock
     # s_p (its infeed plus what the last pass left in the deflections), cuts d_p = s_p (1 - r_p)
     # and leaves r_p s_p, r_p = K_g / (K_g + k_e) with the pass's own contact compliance. So
-    # the last infeed pass is short of a by about a r^n: 1.5% with 14 passes here.
+    # the last infeed pass is short of a by about a r^n with a constant compliance. The DEM's
+    # compliance moves by +-15% from pass to pass (grits enter and leave the contact), so a
+    # pass cuts up to a few percent more or less than a: passes 4-13 cut 8.8-10.1 um here, and
+    # a change of the contact model at the rounding level (the factorisation's ordering) moved
+    # pass 13 from 9.85 to 10.04 um. The check is the prediction pass by pass, not a_e < a.
     a, k_g = value("infeedDepth"), force_model(value).grinding_stiffness
     k_m = value("machineStiffness")
     stock, predicted = a, None
@@ -113,8 +117,9 @@ def test_steady_pass_equals_grinding_contact_alone_at_the_same_loads(system, run
         predicted = stock * (1 - r)
         stock = r * stock + a
     assert len([p for p in pass_table if p.number < value("infeedPasses")]) == value("infeedPasses")
-    assert steady.depth < a
-    # Measured 2026-12-16: 9.8502e-6 m against 9.8607e-6 m predicted (0.1%), infeed 1e-5 m.
+    assert abs(steady.depth / a - 1) < 0.05
+    # Measured 2026-12-16: 1.00386e-5 m against 1.00530e-5 m predicted (0.14%), infeed 1e-5 m
+    # (before the ordering change: 9.8502e-6 against 9.8607e-6).
     assert steady.depth == pytest.approx(predicted, rel=0.005)
     assert steady.normal_force == pytest.approx(k_g * steady.depth, rel=1e-9)
     assert steady.deflection == pytest.approx(steady.normal_force / value("machineStiffness"), rel=0.01)
