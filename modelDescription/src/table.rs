@@ -776,7 +776,7 @@ pub fn variables() -> Vec<Variable> {
         Variable::new(1070, "nWheels", "ModelParameters.ensemble.wheels", ParameterInteger {
             get: |p| to_i32(u64::from(p.ensemble.wheels)), set: |p, x| p.ensemble.wheels = x as u32,
         }, "number of random wheels every result is averaged over")
-        .range(Some(1.0), Some(1000.0)),
+        .range(Some(1.0), Some(f64::from(grinding_contact::parameters::MAX_WHEELS))),
     ]);
     v
 }

@@ -281,7 +281,7 @@ def load_sweep_module():
 BAD_STUDIES = [
     # (study text, words the refusal must contain)
     ("[grid]\nFnn = 9.3e3\n", ["'Fnn'", "did you mean Fn"]),
-    ("[grid]\nnWheels = [1, 0]\n", ["point 2", "nWheels = 0", "1 <= nWheels <= 1000"]),
+    ("[grid]\nnWheels = [1, 0]\n", ["point 2", "nWheels = 0", "1 <= nWheels <= 64"]),
     ("[grid]\ntolerance = 2.0\n", ["tolerance = 2.0", "0 <= tolerance <= 1"]),
     ("[grid]\nFn = -1.0\n", ["Fn = -1.0", "Fn >= 0"]),
     ("[grid]\nseed = 1.5\n", ["seed = 1.5", "Integer"]),
@@ -327,5 +327,5 @@ def test_the_command_refuses_a_bad_study_before_starting_a_cluster(tmp_path):
     out = tmp_path / "rows.csv"
     result = run_sweep(path, "--out", out, check_rc=2)
     assert "study refused: bad.csv row 3: nWheels = 5000" in result.stderr, result.stderr
-    assert "1 <= nWheels <= 1000" in result.stderr
+    assert "1 <= nWheels <= 64" in result.stderr
     assert "LocalCluster" not in result.stdout and not out.exists()
