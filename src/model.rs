@@ -96,7 +96,7 @@ impl ContactModel {
     ) -> Result<Self> {
         parameters.validate()?;
         let seeds = ensemble_seeds(parameters);
-        Self::assemble(parameters, &seeds, progress, &|k| WheelModel::build(parameters, seeds[k]))
+        Self::assemble(parameters, &seeds, progress, &|k| WheelModel::build_valid(parameters, seeds[k]))
     }
 
     /// The packed wheels of the ensemble of `parameters` (wheel k from seed `packing.seed +
@@ -108,7 +108,7 @@ impl ContactModel {
         ensemble_seeds(parameters)
             .par_iter()
             .map(|&seed| {
-                let packed = PackedWheel::pack(parameters, seed)?;
+                let packed = PackedWheel::pack_valid(parameters, seed)?;
                 progress(seed);
                 Ok(packed)
             })
@@ -134,7 +134,9 @@ impl ContactModel {
                 parameters.packing.seed
             )));
         }
-        Self::assemble(parameters, &seeds, progress, &|k| WheelModel::from_packing(parameters, &packings[k]))
+        Self::assemble(parameters, &seeds, progress, &|k| {
+            WheelModel::from_packing_valid(parameters, &packings[k])
+        })
     }
 
     /// Builds wheel k of `seeds` with `build`, in parallel, and frees its factor.

@@ -113,6 +113,11 @@ impl PackedWheel {
     /// Packs and bonds wheel number `seed` of `parameters` (MODEL.md section 3).
     pub fn pack(parameters: &ModelParameters, seed: u64) -> Result<Self> {
         parameters.validate()?;
+        Self::pack_valid(parameters, seed)
+    }
+
+    /// [`PackedWheel::pack`] of parameters that passed `ModelParameters::validate`.
+    pub(crate) fn pack_valid(parameters: &ModelParameters, seed: u64) -> Result<Self> {
         let properties = WheelProperties::from_parameters(&parameters.wheel)?;
         let d_g = properties.mean_grain_diameter;
         let slice = Slice::new(parameters, d_g)?;
@@ -184,13 +189,19 @@ pub struct DressedWheel {
 impl DressedWheel {
     /// Packs, bonds, calibrates and dresses wheel number `seed` of `parameters`.
     pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
-        Self::from_packing(parameters, &PackedWheel::pack(parameters, seed)?)
+        parameters.validate()?;
+        Self::from_packing_valid(parameters, &PackedWheel::pack_valid(parameters, seed)?)
     }
 
     /// Calibrates and dresses a packed wheel with the dressing of `parameters`; an error when
     /// the packing was made from other wheel, geometry or packing parameters.
     pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
         parameters.validate()?;
+        Self::from_packing_valid(parameters, packed)
+    }
+
+    /// [`DressedWheel::from_packing`] of parameters that passed `ModelParameters::validate`.
+    pub(crate) fn from_packing_valid(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
         if !packed.serves(parameters) {
             return Err(Error::Usage(
                 "the packing was made from other wheel, geometry or packing parameters".into(),

@@ -77,18 +77,39 @@ impl WheelModel {
     /// Builds wheel number `seed` of `parameters`: packs, bonds, calibrates, dresses, factors
     /// the stiffness and solves the spun state.
     pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
-        Self::from_packing(parameters, &PackedWheel::pack(parameters, seed)?)
+        parameters.validate()?;
+        Self::build_valid(parameters, seed)
+    }
+
+    /// [`WheelModel::build`] of parameters that passed `ModelParameters::validate`.
+    pub(crate) fn build_valid(parameters: &ModelParameters, seed: u64) -> Result<Self> {
+        Self::from_packing_valid(parameters, &PackedWheel::pack_valid(parameters, seed)?)
     }
 
     /// [`WheelModel::build`] from a packed wheel (shared by the dressings of one wheel and
     /// seed): calibrates, dresses, factors and spins it.
     pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
-        Self::from_dressed(parameters, packed.seed, DressedWheel::from_packing(parameters, packed)?)
+        parameters.validate()?;
+        Self::from_packing_valid(parameters, packed)
+    }
+
+    /// [`WheelModel::from_packing`] of parameters that passed `ModelParameters::validate`.
+    pub(crate) fn from_packing_valid(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
+        Self::from_dressed_valid(
+            parameters,
+            packed.seed,
+            DressedWheel::from_packing_valid(parameters, packed)?,
+        )
     }
 
     /// [`WheelModel::build`] from a dressed wheel: factors and spins it.
     pub fn from_dressed(parameters: &ModelParameters, seed: u64, dressed: DressedWheel) -> Result<Self> {
         parameters.validate()?;
+        Self::from_dressed_valid(parameters, seed, dressed)
+    }
+
+    /// [`WheelModel::from_dressed`] of parameters that passed `ModelParameters::validate`.
+    fn from_dressed_valid(parameters: &ModelParameters, seed: u64, dressed: DressedWheel) -> Result<Self> {
         let DressedWheel { properties, slice, body, dressing, report, mut times } = dressed;
 
         let mut window: Vec<usize> = (0..dressing.grits.len())
