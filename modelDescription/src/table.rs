@@ -861,7 +861,7 @@ mod tests {
                 }
             }
         }
-        // Some bounds are refused (e.g. nu_s = 0.5, h_s = 0, nWheels = 1000).
+        // Some bounds are refused (e.g. nu_s = 0.5, h_s = 0, d_s = 0).
         assert!(refused.len() >= 10, "{refused:?}");
     }
 
