@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::parameters::{Loads, ModelParameters, SolverKind};
 pub use crate::pipeline::{pressure_profile_positions, PRESSURE_PROFILE_HALF_WIDTH, PRESSURE_PROFILE_POINTS};
-use crate::pipeline::{PackedWheel, WheelModel, WheelResult};
+use crate::pipeline::{Factors, PackedWheel, WheelModel, WheelResult};
 use crate::process::{geometric_contact_length, LoadCase};
 
 /// The balanced state for one set of loads, averaged over the ensemble of wheels.
@@ -70,6 +70,9 @@ pub struct WheelBuilt {
     pub seconds: f64,
     /// Whether its packing came from the disk cache.
     pub packing_from_cache: bool,
+    /// Whether its factorisation's products came from the cache of built wheels (then no
+    /// factorisation was made).
+    pub model_from_cache: bool,
 }
 
 /// An ensemble of built wheels, ready to be loaded.
@@ -84,8 +87,24 @@ impl ContactModel {
     /// wheel k from seed `packing.seed + k`, in parallel; the result does not depend on the
     /// number of threads. Each wheel keeps its window's compliance columns and frees its
     /// factor ([`WheelModel::release_factor`]).
+    ///
+    /// Packings and the factorisation's products go through the disk cache of
+    /// `packing.cache` (src/packing/cache.rs, src/pipeline/model_cache.rs): a wheel built
+    /// before with the same inputs and code is read, not built again, and is the same wheel
+    /// bit for bit.
     pub fn build(parameters: &ModelParameters) -> Result<Self> {
         Self::build_with_progress(parameters, &|_| {})
+    }
+
+    /// [`ContactModel::build`] that factors every wheel, neither reading nor writing the cache
+    /// of built wheels (packings still go through theirs): what a benchmark of the build
+    /// times. The same model, bit for bit.
+    pub fn build_factoring(parameters: &ModelParameters) -> Result<Self> {
+        parameters.validate()?;
+        let seeds = ensemble_seeds(parameters);
+        Self::assemble(parameters, &seeds, &|_| {}, &|k| {
+            WheelModel::build_valid(parameters, seeds[k], Factors::Compute)
+        })
     }
 
     /// [`ContactModel::build`], telling `progress` of each wheel as it is built (from the
@@ -96,7 +115,9 @@ impl ContactModel {
     ) -> Result<Self> {
         parameters.validate()?;
         let seeds = ensemble_seeds(parameters);
-        Self::assemble(parameters, &seeds, progress, &|k| WheelModel::build_valid(parameters, seeds[k]))
+        Self::assemble(parameters, &seeds, progress, &|k| {
+            WheelModel::build_valid(parameters, seeds[k], Factors::Cached)
+        })
     }
 
     /// The packed wheels of the ensemble of `parameters` (wheel k from seed `packing.seed +
@@ -135,7 +156,7 @@ impl ContactModel {
             )));
         }
         Self::assemble(parameters, &seeds, progress, &|k| {
-            WheelModel::from_packing_valid(parameters, &packings[k])
+            WheelModel::from_packing_valid(parameters, &packings[k], Factors::Cached)
         })
     }
 
@@ -161,6 +182,7 @@ impl ContactModel {
                     total: seeds.len(),
                     seconds: start.elapsed().as_secs_f64(),
                     packing_from_cache: wheel.times.packing_from_cache,
+                    model_from_cache: wheel.times.model_from_cache,
                 });
                 Ok(wheel)
             })

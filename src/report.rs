@@ -157,6 +157,23 @@ pub fn run_cases(
     wheels: u32,
     progress: &(dyn Fn(usize, usize, &str) + Sync),
 ) -> Result<Vec<CaseRow>> {
+    run_cases_with_cache(cases, wheels, "", progress)
+}
+
+/// [`run_cases`] with the cache setting `cache` (`ModelParameters.packing.cache`: empty for
+/// the default location, `"off"`, or a directory) instead of the cases' default.
+pub fn run_cases_with_cache(
+    cases: &[ValidationCase],
+    wheels: u32,
+    cache: &str,
+    progress: &(dyn Fn(usize, usize, &str) + Sync),
+) -> Result<Vec<CaseRow>> {
+    let case_inputs = |case: &ValidationCase, wheels: u32| {
+        case_inputs(case, wheels).map(|(mut parameters, loads)| {
+            parameters.packing.cache = cache.to_string();
+            (parameters, loads)
+        })
+    };
     // Cases by designation, then by dressing within it.
     let mut designations: Vec<Vec<Vec<ValidationCase>>> = Vec::new();
     for group in case_groups(cases) {

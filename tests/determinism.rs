@@ -3,10 +3,33 @@
 use grinding_contact::model::ContactModel;
 use grinding_contact::validation;
 
+/// A fresh cache directory of this test process, removed when dropped: a build through it
+/// packs and factors (an entry another test wrote is never read instead).
+struct FreshCache(std::path::PathBuf);
+
+impl FreshCache {
+    fn new(name: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("gc-determinism-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        Self(dir)
+    }
+    fn setting(&self) -> String {
+        self.0.to_str().unwrap().to_string()
+    }
+}
+
+impl Drop for FreshCache {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
 fn outputs_with_threads(threads: usize) -> grinding_contact::model::ContactOutputs {
     let case = validation::case("A46I8V-F-10").unwrap();
     let (mut parameters, loads) = validation::parameters_for_case(&case).unwrap();
     parameters.ensemble.wheels = 2;
+    let cache = FreshCache::new(&format!("threads-{threads}"));
+    parameters.packing.cache = cache.setting();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| ContactModel::build(&parameters).unwrap().solve(&loads).unwrap())
 }
@@ -79,18 +102,21 @@ fn explicit_steps_are_identical_with_one_and_two_threads() {
 /// threads.
 #[test]
 fn the_validation_run_with_shared_packings_equals_separate_builds_on_any_thread_count() {
-    use grinding_contact::report::{case_inputs, case_row, run_cases};
+    use grinding_contact::report::{case_inputs, case_row, run_cases_with_cache};
     let cases: Vec<_> =
         ["A46I8V-C-10", "A46I8V-F-20"].iter().map(|name| validation::case(name).unwrap()).collect();
     let wheels = 2;
     let with_threads = |threads: usize| {
+        let cache = FreshCache::new(&format!("validation-threads-{threads}"));
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| run_cases(&cases, wheels, &|_, _, _| {}).unwrap())
+        pool.install(|| run_cases_with_cache(&cases, wheels, &cache.setting(), &|_, _, _| {}).unwrap())
     };
+    let cache = FreshCache::new("validation-separate");
     let separate: Vec<_> = cases
         .iter()
         .map(|case| {
-            let (parameters, loads) = case_inputs(case, wheels).unwrap();
+            let (mut parameters, loads) = case_inputs(case, wheels).unwrap();
+            parameters.packing.cache = cache.setting();
             let outputs = ContactModel::build(&parameters).unwrap().solve(&loads).unwrap();
             case_row(case, &parameters, &outputs).unwrap()
         })
@@ -138,4 +164,82 @@ fn a_cached_wheel_is_the_built_wheel() {
     assert!(!c3);
     assert_eq!(built, rebuilt);
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A wheel whose factorisation's products come from the cache of built wheels is the wheel
+/// that the factorisation builds: the ensemble gives the same outputs bit for bit, cold
+/// (entries written), warm (entries read: no factorisation) and with the cache off; the
+/// wheel's spun window grits and columns are the same numbers, its displacement field (which
+/// factors again) is the same field; a corrupt entry is rebuilt, never read.
+#[test]
+fn a_wheel_from_the_cache_of_built_wheels_is_the_built_wheel() {
+    use grinding_contact::model::WheelBuilt;
+    use std::sync::Mutex;
+    let case = validation::case("A46I8V-M-20").unwrap();
+    let (mut parameters, loads) = validation::parameters_for_case(&case).unwrap();
+    parameters.ensemble.wheels = 2;
+    parameters.packing.seed = 7;
+    let cache = FreshCache::new("models");
+    let build = |setting: &str| {
+        let mut p = parameters.clone();
+        p.packing.cache = setting.to_string();
+        let reports = Mutex::new(Vec::new());
+        let model = ContactModel::build_with_progress(&p, &|w: &WheelBuilt| {
+            reports.lock().unwrap().push((w.packing_from_cache, w.model_from_cache))
+        })
+        .unwrap();
+        let mut reports = reports.into_inner().unwrap();
+        reports.sort();
+        (model, reports)
+    };
+    let (mut cold, cold_reports) = build(&cache.setting());
+    let (mut warm, warm_reports) = build(&cache.setting());
+    assert_eq!(cold_reports, [(false, false); 2]);
+    assert_eq!(warm_reports, [(true, true); 2]);
+    let outputs = cold.solve(&loads).unwrap();
+    assert!(outputs.contact_length > 0.0);
+    assert_eq!(warm.solve(&loads).unwrap(), outputs);
+    for (a, b) in cold.wheels().iter().zip(warm.wheels()) {
+        assert!(b.times.model_from_cache && !a.times.model_from_cache);
+        assert_eq!(a.candidates, b.candidates);
+        assert_eq!(a.window_columns(), b.window_columns());
+        assert_eq!(a.spin_deflection.to_bits(), b.spin_deflection.to_bits());
+        assert_eq!(a.solver_statistics().factor_nonzeros, b.solver_statistics().factor_nonzeros);
+    }
+    let field = |model: &ContactModel| {
+        let mut wheel = model.wheels()[1].clone();
+        wheel.loaded_displacement(model.parameters(), &loads).unwrap()
+    };
+    let (u_cold, u_warm) = (field(&cold), field(&warm));
+    assert!(u_cold.iter().any(|u| *u != 0.0));
+    assert!(u_cold.iter().zip(&u_warm).all(|(a, b)| a.to_bits() == b.to_bits()));
+    // Corrupt every entry of built wheels: the next build factors again, to the same wheels.
+    let mut corrupted = 0;
+    for entry in std::fs::read_dir(&cache.0).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|x| x == "gcmodel") {
+            let mut bytes = std::fs::read(&path).unwrap();
+            let mid = bytes.len() / 2;
+            bytes[mid] ^= 1;
+            std::fs::write(&path, bytes).unwrap();
+            corrupted += 1;
+        }
+    }
+    assert_eq!(corrupted, 2);
+    let (mut rebuilt, rebuilt_reports) = build(&cache.setting());
+    assert_eq!(rebuilt_reports, [(true, false); 2]);
+    assert_eq!(rebuilt.solve(&loads).unwrap(), outputs);
+    // Another dressing is another wheel: not served from these entries.
+    let mut other = parameters.clone();
+    other.packing.cache = cache.setting();
+    other.dressing.feed *= 1.5;
+    let reports = Mutex::new(Vec::new());
+    ContactModel::build_with_progress(&other, &|w: &WheelBuilt| {
+        reports.lock().unwrap().push(w.model_from_cache)
+    })
+    .unwrap();
+    assert_eq!(reports.into_inner().unwrap(), [false; 2]);
+    let (mut off, off_reports) = build("off");
+    assert_eq!(off_reports, [(false, false); 2]);
+    assert_eq!(off.solve(&loads).unwrap(), outputs);
 }

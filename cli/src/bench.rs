@@ -106,7 +106,7 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
     let mut ensemble = parameters.clone();
     ensemble.ensemble.wheels = 4;
     let start = Instant::now();
-    ContactModel::build(&ensemble).map_err(err)?.solve(&loads).map_err(err)?;
+    ContactModel::build_factoring(&ensemble).map_err(err)?.solve(&loads).map_err(err)?;
     let ensemble_build_and_solve_s = start.elapsed().as_secs_f64();
 
     Ok(WheelBench {

@@ -251,7 +251,11 @@ impl Instance {
                         w.total,
                         w.seed,
                         w.seconds,
-                        if w.packing_from_cache { ", packing from the cache" } else { "" }
+                        match (w.model_from_cache, w.packing_from_cache) {
+                            (true, _) => ", from the cache of built wheels",
+                            (false, true) => ", packing from the cache",
+                            (false, false) => "",
+                        }
                     ),
                 ),
                 Message::Done(built) => return *built,

@@ -576,7 +576,7 @@ pub fn variables() -> Vec<Variable> {
         .range(Some(0.0), Some(I32_MAX)),
         Variable::new(1023, "packingCache", "ModelParameters.packing.cache", ParameterString {
             get: |p| &p.packing.cache, set: |p, s| p.packing.cache = s.to_string(),
-        }, "where packed wheels are cached on disk: empty for $GRINDING_CONTACT_CACHE or else $XDG_CACHE_HOME/grinding-contact/packings (~/.cache/...), off for none, or an absolute directory; it changes the build time, never the wheel"),
+        }, "where packed and built wheels are cached on disk (a re-instantiation of the same wheels reads them instead of building them): empty for $GRINDING_CONTACT_CACHE or else $XDG_CACHE_HOME/grinding-contact/packings (~/.cache/...), off for none, or an absolute directory; it changes the build time, never the wheel"),
         Variable::new(1021, "packingMargin", "ModelParameters.packing.margin_in_grains", ParameterReal {
             get: |p| p.packing.margin_in_grains, set: |p, x| p.packing.margin_in_grains = x,
         }, "radial margin packed beyond the model and cut away, in mean grain diameters")

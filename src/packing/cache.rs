@@ -118,7 +118,7 @@ pub fn key(region: &WheelSegment, request: &SinteringRequest) -> String {
 }
 
 /// FNV-1a, 64 bits.
-fn fnv1a64(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in bytes {
         h ^= u64::from(*b);
@@ -161,25 +161,25 @@ pub(crate) fn encode(key: &str, packing: &Packing) -> Vec<u8> {
 }
 
 /// Reads along a byte slice; every read checks the length.
-struct Reader<'a> {
-    bytes: &'a [u8],
-    at: usize,
+pub(crate) struct Reader<'a> {
+    pub(crate) bytes: &'a [u8],
+    pub(crate) at: usize,
 }
 
 impl Reader<'_> {
-    fn take(&mut self, n: usize) -> Option<&[u8]> {
+    pub(crate) fn take(&mut self, n: usize) -> Option<&[u8]> {
         let end = self.at.checked_add(n)?;
         let s = self.bytes.get(self.at..end)?;
         self.at = end;
         Some(s)
     }
-    fn u32(&mut self) -> Option<u32> {
+    pub(crate) fn u32(&mut self) -> Option<u32> {
         Some(u32::from_le_bytes(self.take(4)?.try_into().ok()?))
     }
-    fn u64(&mut self) -> Option<u64> {
+    pub(crate) fn u64(&mut self) -> Option<u64> {
         Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
     }
-    fn f64(&mut self) -> Option<f64> {
+    pub(crate) fn f64(&mut self) -> Option<f64> {
         Some(f64::from_le_bytes(self.take(8)?.try_into().ok()?))
     }
 }
@@ -245,8 +245,14 @@ pub fn load(directory: &Path, key: &str) -> Option<Packing> {
 /// to write leaves the cache as it was and is returned; callers may ignore it (the packing is
 /// good either way).
 pub fn store(directory: &Path, key: &str, packing: &Packing) -> std::io::Result<()> {
+    write_atomically(directory, &entry_path(directory, key), &encode(key, packing))
+}
+
+/// Writes `bytes` to `path` in `directory` (created if missing) through a temporary file in
+/// the same directory renamed into place, so that a reader sees the whole file or none. A
+/// failure leaves the directory as it was.
+pub(crate) fn write_atomically(directory: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::create_dir_all(directory)?;
-    let path = entry_path(directory, key);
     // Unique per process and thread, so that concurrent writers never share a temporary file.
     let tmp = directory.join(format!(
         ".{}.{}.{:?}.tmp",
@@ -256,9 +262,9 @@ pub fn store(directory: &Path, key: &str, packing: &Packing) -> std::io::Result<
     ));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(&encode(key, packing))?;
+        f.write_all(bytes)?;
         f.sync_all()?;
-        std::fs::rename(&tmp, &path)
+        std::fs::rename(&tmp, path)
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);

@@ -82,6 +82,9 @@ pub struct BuildTimes {
     pub window_s: f64,
     /// Whether the packing was read from the disk cache (`pack_s` is then the read).
     pub packing_from_cache: bool,
+    /// Whether the factorisation's products (spun state, window columns) were read from the
+    /// cache of built wheels (`factor_s` is then the read; `spin_s` and `window_s` are 0).
+    pub model_from_cache: bool,
 }
 
 /// A packed and bonded wheel body, before calibration and dressing: what the dressings of one

@@ -8,6 +8,7 @@
 //! stage's entry runs first, is in `validate.rs`, above the stages whose functions it calls.
 
 pub mod build;
+pub(crate) mod model_cache;
 pub(crate) mod summary;
 mod validate;
 mod wheel;
@@ -17,4 +18,5 @@ pub use summary::{
     pressure_profile_positions, WheelResult, PRESSURE_PROFILE_HALF_WIDTH, PRESSURE_PROFILE_POINTS,
 };
 pub use validate::MAX_CUTTING_SPEED;
+pub(crate) use wheel::Factors;
 pub use wheel::WheelModel;

@@ -7,6 +7,7 @@ use std::time::Instant;
 use nalgebra::Vector3;
 
 use super::build::{BodyReport, BuildTimes, DressedWheel, PackedWheel};
+use super::model_cache;
 use super::summary::{summarise, WheelResult};
 use crate::body::{add_offset_force, offset_displacement, Body, DOFS_PER_ELEMENT};
 use crate::contact::equilibrium::{
@@ -17,6 +18,7 @@ use crate::contact::workpiece::{LoadedGrit, WorkpieceLoad};
 use crate::dressing::{self, DressingOutcome};
 use crate::error::Result;
 use crate::geometry::{Slice, WINDOW_GUARD, WINDOW_HALF_LENGTH};
+use crate::packing::cache::CacheLocation;
 use crate::parameters::field::NORMAL_FORCE;
 use crate::parameters::{Loads, ModelParameters};
 use crate::process::{self, LoadCase};
@@ -35,6 +37,16 @@ const EXPLICIT_RAMP_STEPS: f64 = 2000.0;
 /// Explicit solver: mass of the workpiece block in mean surface-grit masses. The block's mass
 /// does not change the balanced state; this one keeps its period near the grits' [-].
 const EXPLICIT_BLOCK_MASS_IN_GRITS: f64 = 100.0;
+
+/// Where a build takes its factorisation's products from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Factors {
+    /// Factor the stiffness (what [`WheelModel::build`] and the timing tools do).
+    Compute,
+    /// From the cache of built wheels (`model_cache`) when it has them, else factor and store
+    /// them there (what the ensembles of [`crate::model::ContactModel`] do).
+    Cached,
+}
 
 /// One built, dressed and spun wheel.
 #[derive(Debug, Clone)]
@@ -78,47 +90,54 @@ impl WheelModel {
     /// the stiffness and solves the spun state.
     pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
         parameters.validate()?;
-        Self::build_valid(parameters, seed)
+        Self::build_valid(parameters, seed, Factors::Compute)
     }
 
     /// [`WheelModel::build`] of parameters that passed `ModelParameters::validate`.
-    pub(crate) fn build_valid(parameters: &ModelParameters, seed: u64) -> Result<Self> {
-        Self::from_packing_valid(parameters, &PackedWheel::pack_valid(parameters, seed)?)
+    pub(crate) fn build_valid(parameters: &ModelParameters, seed: u64, factors: Factors) -> Result<Self> {
+        Self::from_packing_valid(parameters, &PackedWheel::pack_valid(parameters, seed)?, factors)
     }
 
     /// [`WheelModel::build`] from a packed wheel (shared by the dressings of one wheel and
     /// seed): calibrates, dresses, factors and spins it.
     pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
         parameters.validate()?;
-        Self::from_packing_valid(parameters, packed)
+        Self::from_packing_valid(parameters, packed, Factors::Compute)
     }
 
     /// [`WheelModel::from_packing`] of parameters that passed `ModelParameters::validate`.
-    pub(crate) fn from_packing_valid(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
+    pub(crate) fn from_packing_valid(
+        parameters: &ModelParameters,
+        packed: &PackedWheel,
+        factors: Factors,
+    ) -> Result<Self> {
         Self::from_dressed_valid(
             parameters,
             packed.seed,
             DressedWheel::from_packing_valid(parameters, packed)?,
+            factors,
         )
     }
 
     /// [`WheelModel::build`] from a dressed wheel: factors and spins it.
     pub fn from_dressed(parameters: &ModelParameters, seed: u64, dressed: DressedWheel) -> Result<Self> {
         parameters.validate()?;
-        Self::from_dressed_valid(parameters, seed, dressed)
+        Self::from_dressed_valid(parameters, seed, dressed, Factors::Compute)
     }
 
     /// [`WheelModel::from_dressed`] of parameters that passed `ModelParameters::validate`.
-    fn from_dressed_valid(parameters: &ModelParameters, seed: u64, dressed: DressedWheel) -> Result<Self> {
+    fn from_dressed_valid(
+        parameters: &ModelParameters,
+        seed: u64,
+        dressed: DressedWheel,
+        factors: Factors,
+    ) -> Result<Self> {
         let DressedWheel { properties, slice, body, dressing, report, mut times } = dressed;
 
         let mut window: Vec<usize> = (0..dressing.grits.len())
             .filter(|&g| dressing.grits[g].peak.z.abs() <= WINDOW_HALF_LENGTH)
             .collect();
         window.sort_by(|&a, &b| dressing.grits[a].peak.z.total_cmp(&dressing.grits[b].peak.z));
-        let start = Instant::now();
-        let solver = StaticSolver::with_window(&body, &window_elements(&dressing.grits, &window))?;
-        times.factor_s = start.elapsed().as_secs_f64();
 
         // Spun state (Eq. 23): f = m omega^2 r, radial from the wheel axis.
         let v_s = parameters.process.cutting_speed;
@@ -129,9 +148,44 @@ impl WheelModel {
             let f = m * omega * omega * radial;
             centrifugal[DOFS_PER_ELEMENT * i..DOFS_PER_ELEMENT * i + 3].copy_from_slice(f.as_slice());
         }
+
+        // The cache gives the products that the factorisation would give, bit for bit, or nothing.
+        let cache = match factors {
+            Factors::Compute => None,
+            Factors::Cached => match CacheLocation::resolve(&parameters.packing.cache)? {
+                CacheLocation::Directory(d) => Some((d, model_cache::key(parameters, seed))),
+                CacheLocation::Off => None,
+            },
+        };
         let start = Instant::now();
-        let spin = solver.solve(&centrifugal)?;
-        times.spin_s = start.elapsed().as_secs_f64();
+        let cached =
+            cache.as_ref().and_then(|(dir, key)| model_cache::load(dir, key, body.dofs(), window.len()));
+        let (products, solver) = match cached {
+            Some(products) => {
+                times.factor_s = start.elapsed().as_secs_f64();
+                times.model_from_cache = true;
+                (products, None)
+            }
+            None => {
+                let start = Instant::now();
+                let solver = StaticSolver::with_window(&body, &window_elements(&dressing.grits, &window))?;
+                times.factor_s = start.elapsed().as_secs_f64();
+                let start = Instant::now();
+                let spin = solver.solve(&centrifugal)?;
+                times.spin_s = start.elapsed().as_secs_f64();
+                let start = Instant::now();
+                let columns = window_columns(&solver, &dressing.grits, &window)?;
+                times.window_s = start.elapsed().as_secs_f64();
+                let products =
+                    model_cache::FactorProducts { statistics: *solver.statistics(), spin, columns };
+                if let Some((dir, key)) = &cache {
+                    // A cache that cannot be written costs the next build its factorisation again.
+                    let _ = model_cache::store(dir, key, &products);
+                }
+                (products, Some(std::sync::Arc::new(solver)))
+            }
+        };
+        let model_cache::FactorProducts { statistics, spin, columns } = products;
 
         let mut spin_deflection = 0.0f64;
         let candidates: Vec<Candidate> = window
@@ -143,9 +197,6 @@ impl WheelModel {
                 Candidate { peak: grit.peak + moved, depth: grit.depth, sharpness: grit.sharpness }
             })
             .collect();
-        let start = Instant::now();
-        let columns = window_columns(&solver, &dressing.grits, &window)?;
-        times.window_s = start.elapsed().as_secs_f64();
         Ok(Self {
             seed,
             properties,
@@ -158,8 +209,8 @@ impl WheelModel {
             spin_deflection,
             centrifugal,
             spin,
-            statistics: *solver.statistics(),
-            solver: Some(std::sync::Arc::new(solver)),
+            statistics,
+            solver,
             columns,
             times,
         })

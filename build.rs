@@ -1,0 +1,45 @@
+//! Build script: `GC_SOURCE_HASH`, a 64-bit FNV-1a hash of every file the library's results
+//! can depend on (src/, data/, Cargo.lock: the code, the shipped tables, the versions of the
+//! dependencies). The cache of built wheels keys its entries by it (src/pipeline/model_cache.rs),
+//! so that an entry made by other code is never served.
+use std::path::{Path, PathBuf};
+
+fn files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            files(&path, out);
+        } else {
+            out.push(path);
+        }
+    }
+}
+
+fn main() {
+    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let mut list = Vec::new();
+    files(&root.join("src"), &mut list);
+    files(&root.join("data"), &mut list);
+    list.push(root.join("Cargo.lock"));
+    list.sort();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut feed = |bytes: &[u8]| {
+        for b in bytes {
+            h ^= u64::from(*b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for path in &list {
+        // The path relative to the crate, then the contents (a missing Cargo.lock counts as empty).
+        let relative = path.strip_prefix(&root).unwrap_or(path);
+        feed(relative.to_string_lossy().as_bytes());
+        feed(&[0]);
+        feed(&std::fs::read(path).unwrap_or_default());
+        feed(&[0]);
+    }
+    println!("cargo:rustc-env=GC_SOURCE_HASH={h:016x}");
+    println!("cargo:rerun-if-changed=src");
+    println!("cargo:rerun-if-changed=data");
+    println!("cargo:rerun-if-changed=Cargo.lock");
+}

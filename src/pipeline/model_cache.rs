@@ -1,0 +1,348 @@
+//! A cache on disk of what a wheel's factorisation gives (issue 11): the spun state, the
+//! window grits' compliance columns and the factor's figures. With it, a study that
+//! re-instantiates the same ensemble pays for its factorisations only the first time; the
+//! body and the dressing are rebuilt from the (cached) packing, which costs milliseconds.
+//!
+//! An entry is keyed by everything those products depend on:
+//! - the code: `GC_SOURCE_HASH`, a hash of every file of src/ and data/ and of Cargo.lock
+//!   (build.rs), so that any change of the code, of the shipped tables or of a dependency's
+//!   version makes new entries (old ones are never served, and age out);
+//! - the processor's vector extensions, which the factorisation's kernels choose at run time
+//!   (another choice may round differently);
+//! - the seed and the parameters as JSON (floats written exactly), all of them except those
+//!   that cannot reach a build: the ensemble size, the cache location, the solver and the
+//!   baselines. A parameter that does not change the wheel but is in the key costs a rebuild,
+//!   never a wrong wheel.
+//!
+//! The file name is a 64-bit hash of the key text; the text is stored in the entry and
+//! compared on reading. An entry that is truncated, corrupt (checksum), of another format,
+//! of another key or whose sizes do not match the wheel it is read for is ignored and
+//! rewritten. Entries are written atomically (`write_atomically`) beside the packings.
+//!
+//! The cache is bounded: after a write, the oldest entries (by modification time; a read
+//! refreshes it) are removed until all of them take at most [`MODEL_CACHE_LIMIT`] bytes.
+//!
+//! Layout (little-endian): magic `GCMODEL\0`, format u32, key length u32, key bytes; the
+//! factor's figures (free DOFs, matrix entries, factor entries, factor bytes as u64, the
+//! ordering as u32, the assembly, symbolic and numeric seconds as f64); the spun state (u64
+//! count, f64 each); the columns (u64 count m, then per column m normal and m tangential
+//! vectors of 3 f64); FNV-1a 64 checksum of everything before it.
+
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+
+use crate::contact::equilibrium::GritColumn;
+use crate::packing::cache::{fnv1a64, write_atomically, Reader};
+use crate::parameters::{BaselineParameters, EnsembleParameters, ModelParameters, SolverParameters};
+use crate::solvers::{FactorStatistics, Ordering};
+
+/// Version of the file layout.
+const FORMAT: u32 = 1;
+
+const MAGIC: &[u8; 8] = b"GCMODEL\0";
+
+/// File extension of an entry.
+const EXTENSION: &str = "gcmodel";
+
+/// Largest total size of the entries of one cache directory [bytes] (about 1,000 wheels of
+/// A46I8V, 1.6 MB each).
+pub(crate) const MODEL_CACHE_LIMIT: u64 = 2 << 30;
+
+/// What a wheel's factorisation gives that its balanced states need.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct FactorProducts {
+    /// Figures of the factorisation made when the entry was written.
+    pub statistics: FactorStatistics,
+    /// Spun state, 6 per element [m, rad].
+    pub spin: Vec<f64>,
+    /// Compliance column of every window grit.
+    pub columns: Vec<GritColumn>,
+}
+
+/// The processor's vector extensions that the factorisation's kernels may use.
+fn vector_extensions() -> String {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let mut found = Vec::new();
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            found.push("avx512f");
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            found.push("avx2");
+        }
+        if std::arch::is_x86_feature_detected!("fma") {
+            found.push("fma");
+        }
+        format!("x86_64 {}", found.join(" "))
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        std::env::consts::ARCH.to_string()
+    }
+}
+
+/// The key text of wheel `seed` of `parameters` (see the module doc).
+pub(crate) fn key(parameters: &ModelParameters, seed: u64) -> String {
+    let mut reach = parameters.clone();
+    reach.ensemble = EnsembleParameters::default();
+    reach.packing.cache.clear();
+    reach.solver = SolverParameters::default();
+    reach.baseline = BaselineParameters::default();
+    // Plain data: serialising it cannot fail.
+    let json = serde_json::to_string(&reach).unwrap_or_default();
+    format!(
+        "grinding-contact {} wheel model {FORMAT}; source {}; {}; seed {seed}; {json}",
+        env!("CARGO_PKG_VERSION"),
+        env!("GC_SOURCE_HASH"),
+        vector_extensions(),
+    )
+}
+
+/// The entry's path for a key.
+fn entry_path(directory: &Path, key: &str) -> PathBuf {
+    directory.join(format!("{:016x}.{EXTENSION}", fnv1a64(key.as_bytes())))
+}
+
+fn ordering_code(ordering: Ordering) -> u32 {
+    match ordering {
+        Ordering::MinimumDegree => 0,
+        Ordering::MinimumDegreeReversed => 1,
+    }
+}
+
+/// The bytes of an entry.
+pub(crate) fn encode(key: &str, products: &FactorProducts) -> Vec<u8> {
+    let m = products.columns.len();
+    let mut out = Vec::with_capacity(128 + key.len() + 8 * products.spin.len() + 48 * m * m);
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&FORMAT.to_le_bytes());
+    out.extend_from_slice(&(key.len() as u32).to_le_bytes());
+    out.extend_from_slice(key.as_bytes());
+    let s = &products.statistics;
+    for n in [s.free_dofs, s.matrix_nonzeros, s.factor_nonzeros, s.factor_bytes] {
+        out.extend_from_slice(&(n as u64).to_le_bytes());
+    }
+    out.extend_from_slice(&ordering_code(s.ordering).to_le_bytes());
+    for x in [s.assembly_seconds, s.symbolic_seconds, s.numeric_seconds] {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+    out.extend_from_slice(&(products.spin.len() as u64).to_le_bytes());
+    for x in &products.spin {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+    out.extend_from_slice(&(m as u64).to_le_bytes());
+    for column in &products.columns {
+        for v in column.normal.iter().chain(&column.tangential) {
+            for c in [v.x, v.y, v.z] {
+                out.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+    }
+    let sum = fnv1a64(&out);
+    out.extend_from_slice(&sum.to_le_bytes());
+    out
+}
+
+/// The products of an entry's bytes, if they are a whole, uncorrupted entry of this format
+/// for exactly `key`, with `dofs` entries of the spun state and `window` columns.
+pub(crate) fn decode(bytes: &[u8], key: &str, dofs: usize, window: usize) -> Option<FactorProducts> {
+    if bytes.len() < 8 + 8 {
+        return None;
+    }
+    let (body, sum) = bytes.split_at(bytes.len() - 8);
+    if fnv1a64(body) != u64::from_le_bytes(sum.try_into().ok()?) {
+        return None;
+    }
+    let mut r = Reader { bytes: body, at: 0 };
+    if r.take(8)? != MAGIC || r.u32()? != FORMAT {
+        return None;
+    }
+    let key_length = r.u32()? as usize;
+    if r.take(key_length)? != key.as_bytes() {
+        return None;
+    }
+    let mut count = || r.u64().and_then(|x| usize::try_from(x).ok());
+    let (free_dofs, matrix_nonzeros, factor_nonzeros, factor_bytes) =
+        (count()?, count()?, count()?, count()?);
+    let ordering = match r.u32()? {
+        0 => Ordering::MinimumDegree,
+        1 => Ordering::MinimumDegreeReversed,
+        _ => return None,
+    };
+    let (assembly_seconds, symbolic_seconds, numeric_seconds) = (r.f64()?, r.f64()?, r.f64()?);
+    let statistics = FactorStatistics {
+        free_dofs,
+        matrix_nonzeros,
+        factor_nonzeros,
+        factor_bytes,
+        ordering,
+        assembly_seconds,
+        symbolic_seconds,
+        numeric_seconds,
+    };
+    if usize::try_from(r.u64()?).ok()? != dofs {
+        return None;
+    }
+    let mut spin = Vec::with_capacity(dofs);
+    for _ in 0..dofs {
+        spin.push(r.f64()?);
+    }
+    if usize::try_from(r.u64()?).ok()? != window {
+        return None;
+    }
+    // The sizes were checked against the wheel's, so the allocation is bounded by it.
+    let mut vector = || Some(Vector3::new(r.f64()?, r.f64()?, r.f64()?));
+    let mut columns = Vec::with_capacity(window);
+    for _ in 0..window {
+        let normal = (0..window).map(|_| vector()).collect::<Option<Vec<_>>>()?;
+        let tangential = (0..window).map(|_| vector()).collect::<Option<Vec<_>>>()?;
+        columns.push(GritColumn { normal, tangential });
+    }
+    if r.at != body.len() {
+        return None;
+    }
+    Some(FactorProducts { statistics, spin, columns })
+}
+
+/// The cached products of `key` in `directory` for a wheel of `dofs` DOFs and `window`
+/// window grits, if there is a good entry (its modification time is then refreshed, so that
+/// the entries in use are the last to go).
+pub(crate) fn load(directory: &Path, key: &str, dofs: usize, window: usize) -> Option<FactorProducts> {
+    let path = entry_path(directory, key);
+    let products = decode(&std::fs::read(&path).ok()?, key, dofs, window)?;
+    if let Ok(file) = std::fs::File::options().append(true).open(&path) {
+        let _ = file.set_modified(std::time::SystemTime::now());
+    }
+    Some(products)
+}
+
+/// Stores the products under `key`, then trims the directory's entries to
+/// [`MODEL_CACHE_LIMIT`]. A failure leaves the cache as it was and is returned; callers may
+/// ignore it (the wheel is good either way).
+pub(crate) fn store(directory: &Path, key: &str, products: &FactorProducts) -> std::io::Result<()> {
+    write_atomically(directory, &entry_path(directory, key), &encode(key, products))?;
+    trim(directory, MODEL_CACHE_LIMIT);
+    Ok(())
+}
+
+/// Removes the oldest entries (by modification time) of `directory` until theirs take at
+/// most `limit` bytes. Entries another process removes meanwhile are skipped.
+fn trim(directory: &Path, limit: u64) {
+    let Ok(listing) = std::fs::read_dir(directory) else { return };
+    let mut entries: Vec<(std::time::SystemTime, u64, PathBuf)> = listing
+        .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == EXTENSION))
+        .filter_map(|e| {
+            let meta = e.metadata().ok()?;
+            Some((meta.modified().ok()?, meta.len(), e.path()))
+        })
+        .collect();
+    let mut total: u64 = entries.iter().map(|e| e.1).sum();
+    if total <= limit {
+        return;
+    }
+    entries.sort();
+    for (_, size, path) in entries {
+        if total <= limit {
+            break;
+        }
+        if std::fs::remove_file(&path).is_ok() {
+            total = total.saturating_sub(size);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> FactorProducts {
+        let v = |a: f64| Vector3::new(a, -2.0 * a, 1e-9 * a);
+        FactorProducts {
+            statistics: FactorStatistics {
+                free_dofs: 12,
+                matrix_nonzeros: 100,
+                factor_nonzeros: 70,
+                factor_bytes: 560,
+                ordering: Ordering::MinimumDegreeReversed,
+                assembly_seconds: 0.01,
+                symbolic_seconds: 0.02,
+                numeric_seconds: 0.03,
+            },
+            spin: (0..18).map(|k| 1e-7 * k as f64 - 3e-7).collect(),
+            columns: (0..2)
+                .map(|j| GritColumn {
+                    normal: (0..2).map(|i| v(1e-9 * (1 + i + 2 * j) as f64)).collect(),
+                    tangential: (0..2).map(|i| v(-1e-10 * (1 + i + 2 * j) as f64)).collect(),
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn an_entry_reads_back_bit_for_bit() {
+        let p = sample();
+        assert_eq!(decode(&encode("k", &p), "k", 18, 2), Some(p));
+    }
+
+    #[test]
+    fn bad_entries_are_ignored_never_misread() {
+        let p = sample();
+        let bytes = encode("key A", &p);
+        // Another key, other sizes, every truncation, every single flipped byte.
+        assert_eq!(decode(&bytes, "key B", 18, 2), None);
+        assert_eq!(decode(&bytes, "key A", 12, 2), None);
+        assert_eq!(decode(&bytes, "key A", 18, 3), None);
+        for n in 0..bytes.len() {
+            assert_eq!(decode(&bytes[..n], "key A", 18, 2), None, "truncated to {n}");
+        }
+        for i in 0..bytes.len() {
+            let mut b = bytes.clone();
+            b[i] ^= 0x5a;
+            assert_eq!(decode(&b, "key A", 18, 2), None, "byte {i} flipped");
+        }
+    }
+
+    #[test]
+    fn the_key_follows_what_reaches_a_build_and_not_the_rest() {
+        let base = ModelParameters::default();
+        let k = key(&base, 3);
+        assert_ne!(key(&base, 4), k, "the seed");
+        let mut p = base.clone();
+        p.dressing.feed *= 1.0 + f64::EPSILON;
+        assert_ne!(key(&p, 3), k, "a dressing parameter, by one ulp");
+        let mut p = base.clone();
+        p.process.cutting_speed += 1.0;
+        assert_ne!(key(&p, 3), k, "the cutting speed (the spun state)");
+        let mut p = base.clone();
+        p.ensemble.wheels += 5;
+        p.packing.cache = "/elsewhere".into();
+        p.solver.tolerance *= 2.0;
+        assert_eq!(
+            key(&p, 3),
+            k,
+            "the ensemble size, the cache location and the solver do not reach a wheel"
+        );
+    }
+
+    #[test]
+    fn the_directory_is_trimmed_oldest_first() {
+        let dir = std::env::temp_dir().join(format!("gc-model-cache-test-{}", std::process::id()));
+        let p = sample();
+        let size = encode("key 0", &p).len() as u64;
+        for k in 0..4 {
+            store(&dir, &format!("key {k}"), &p).unwrap();
+            // Distinct modification times, oldest first.
+            let file =
+                std::fs::File::options().append(true).open(entry_path(&dir, &format!("key {k}"))).unwrap();
+            file.set_modified(std::time::UNIX_EPOCH + std::time::Duration::from_secs(1_000 + k)).unwrap();
+        }
+        // Reading key 0 makes it the newest.
+        assert_eq!(load(&dir, "key 0", 18, 2), Some(p.clone()));
+        trim(&dir, 2 * size);
+        let left: Vec<bool> = (0..4).map(|k| entry_path(&dir, &format!("key {k}")).exists()).collect();
+        assert_eq!(left, [true, false, false, true]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
