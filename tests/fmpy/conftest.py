@@ -134,9 +134,9 @@ def reference(model):
     return m10_then_m20(model, model.new("reference"))
 
 
-def m10_then_m20(model, slave):
+def m10_then_m20(model, slave, parameters=TEST_PARAMETERS):
     """Initialises `slave` with M-10, steps once to the M-20 loads, frees it; the outputs."""
-    model.initialise(slave)
+    model.initialise(slave, parameters)
     at_start = model.get(slave)
     model.set(slave, LOADS_M20)
     slave.doStep(0.0, 1.0)

@@ -19,7 +19,7 @@ import subprocess
 
 import pytest
 
-from conftest import Model, m10_then_m20, target_dir
+from conftest import TEST_PARAMETERS, Model, m10_then_m20, target_dir
 
 # manylinux2014 (PEP 599): the libraries a wheel may need from the system, and the newest
 # symbol version of each family.
@@ -125,7 +125,9 @@ def test_the_portable_library_computes_the_native_librarys_outputs_bit_for_bit(m
     # instead of handing back the packaged one.
     with open(f"/proc/{os.getpid()}/maps") as maps:
         assert str(library) in maps.read()
-    got_all = m10_then_m20(other, slave)
+    # Its own, empty cache: the native library packs and factors the wheel itself instead of
+    # reading what the packaged one wrote.
+    got_all = m10_then_m20(other, slave, dict(TEST_PARAMETERS, packingCache=str(tmp_path / "cache")))
     for name in ("M10", "M20"):
         got, expected = got_all[name], reference[name]
         assert set(got) == set(expected)

@@ -64,9 +64,9 @@ def test_reset_returns_to_the_library_defaults_and_reproduces_the_first_run(mode
     slave.freeInstance()
 
 
-def run_case(model, name, results):
+def run_case(model, name, results, parameters=TEST_PARAMETERS):
     slave = model.new(name)
-    model.initialise(slave)
+    model.initialise(slave, parameters)
     first = model.get(slave)
     model.set(slave, LOADS_M20)
     slave.doStep(0.0, 1.0)
@@ -90,9 +90,12 @@ def test_two_instances_in_one_process_give_the_results_of_one(model, reference):
     b.freeInstance()
 
 
-def test_two_instances_in_two_threads_give_the_results_of_one(model, reference):
+def test_two_instances_in_two_threads_give_the_results_of_one(model, reference, tmp_path):
     results = {}
-    threads = [threading.Thread(target=run_case, args=(model, f"thread{i}", results)) for i in range(2)]
+    # Each its own, empty cache, so that both build their wheel at the same time.
+    threads = [threading.Thread(target=run_case, args=(
+        model, f"thread{i}", results, dict(TEST_PARAMETERS, packingCache=str(tmp_path / f"cache{i}"))))
+        for i in range(2)]
     for t in threads:
         t.start()
     for t in threads:

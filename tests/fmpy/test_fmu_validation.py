@@ -10,6 +10,7 @@ import decimal
 import functools
 import importlib.util
 import json
+import os
 import subprocess
 
 import pytest
@@ -44,8 +45,11 @@ def case_values(name):
 def library_outputs(name, tmp_dir):
     binary = release_binary("grindcontact")
     path = tmp_dir / f"{name}.json"
+    # The library's own, empty cache: it packs and factors the wheels itself instead of
+    # reading what the FMU wrote.
+    env = dict(os.environ, GRINDING_CONTACT_CACHE=str(tmp_dir / "library-cache"))
     subprocess.run([str(binary), "run", "--case", name, "--wheels", str(WHEELS), "--json", str(path)],
-                   check=True, capture_output=True)
+                   check=True, capture_output=True, env=env)
     return json.loads(path.read_text())
 
 
