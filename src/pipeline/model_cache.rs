@@ -9,7 +9,7 @@
 //!   version makes new entries (old ones are never served, and age out);
 //! - the processor's vector extensions, which the factorisation's kernels choose at run time
 //!   (another choice may round differently);
-//! - the seed and the parameters as JSON (floats written exactly), all of them except those
+//! - the seed and the parameters (their Debug text: floats written exactly), all of them except those
 //!   that cannot reach a build: the ensemble size, the cache location, the solver and the
 //!   baselines. A parameter that does not change the wheel but is in the key costs a rebuild,
 //!   never a wrong wheel.
@@ -89,10 +89,10 @@ pub(crate) fn key(parameters: &ModelParameters, seed: u64) -> String {
     reach.packing.cache.clear();
     reach.solver = SolverParameters::default();
     reach.baseline = BaselineParameters::default();
-    // Plain data: serialising it cannot fail.
-    let json = serde_json::to_string(&reach).unwrap_or_default();
+    // Debug writes every float so that it reads back to the same bits (non-finite ones as
+    // NaN, inf, -inf), every text quoted: distinct parameters give distinct texts.
     format!(
-        "grinding-contact {} wheel model {FORMAT}; source {}; {}; seed {seed}; {json}",
+        "grinding-contact {} wheel model {FORMAT}; source {}; {}; seed {seed}; {reach:?}",
         env!("CARGO_PKG_VERSION"),
         env!("GC_SOURCE_HASH"),
         vector_extensions(),
