@@ -1,7 +1,9 @@
-//! Build script: `GC_SOURCE_HASH`, a 64-bit FNV-1a hash of every file the library's results
-//! can depend on (src/, data/, Cargo.lock: the code, the shipped tables, the versions of the
-//! dependencies). The cache of built wheels keys its entries by it (src/pipeline/model_cache.rs),
-//! so that an entry made by other code is never served.
+//! Build script: `GC_SOURCE_HASH`, a 64-bit FNV-1a hash of everything the library's results
+//! can depend on: the files of src/ and data/ (the code, the shipped tables), Cargo.lock and
+//! the workspace's Cargo.toml files (the dependencies' versions and features), the compiler
+//! (`rustc -vV`), the target, the profile and optimisation level, the target features and
+//! the flags given to rustc. The cache of built wheels keys its entries by it
+//! (src/pipeline/model_cache.rs), so that an entry made by another build is not served.
 use std::path::{Path, PathBuf};
 
 fn files(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -22,6 +24,16 @@ fn main() {
     files(&root.join("src"), &mut list);
     files(&root.join("data"), &mut list);
     list.push(root.join("Cargo.lock"));
+    // The workspace's manifests: a member's manifest can enable a feature of a dependency.
+    list.push(root.join("Cargo.toml"));
+    if let Ok(entries) = std::fs::read_dir(&root) {
+        for entry in entries.flatten() {
+            let manifest = entry.path().join("Cargo.toml");
+            if manifest.is_file() {
+                list.push(manifest);
+            }
+        }
+    }
     list.sort();
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let mut feed = |bytes: &[u8]| {
@@ -38,8 +50,21 @@ fn main() {
         feed(&std::fs::read(path).unwrap_or_default());
         feed(&[0]);
     }
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let version =
+        std::process::Command::new(&rustc).arg("-vV").output().map(|o| o.stdout).unwrap_or_default();
+    feed(&version);
+    for name in ["TARGET", "PROFILE", "OPT_LEVEL", "CARGO_CFG_TARGET_FEATURE", "CARGO_ENCODED_RUSTFLAGS"] {
+        feed(name.as_bytes());
+        feed(&[0]);
+        feed(std::env::var(name).unwrap_or_default().as_bytes());
+        feed(&[0]);
+    }
     println!("cargo:rustc-env=GC_SOURCE_HASH={h:016x}");
     println!("cargo:rerun-if-changed=src");
     println!("cargo:rerun-if-changed=data");
     println!("cargo:rerun-if-changed=Cargo.lock");
+    for path in list.iter().filter(|p| p.ends_with("Cargo.toml")) {
+        println!("cargo:rerun-if-changed={}", path.display());
+    }
 }

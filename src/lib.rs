@@ -27,6 +27,7 @@
 
 pub(crate) mod baselines;
 pub mod body;
+pub(crate) mod cache;
 pub mod calibration;
 pub mod contact;
 pub mod dressing;

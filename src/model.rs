@@ -90,8 +90,8 @@ impl ContactModel {
     ///
     /// Packings and the factorisation's products go through the disk cache of
     /// `packing.cache` (src/packing/cache.rs, src/pipeline/model_cache.rs): a wheel built
-    /// before with the same inputs and code is read, not built again, and is the same wheel
-    /// bit for bit.
+    /// before by the same build of the code, with the same inputs, is read rather than
+    /// factored again, and gives the same outputs bit for bit.
     pub fn build(parameters: &ModelParameters) -> Result<Self> {
         Self::build_with_progress(parameters, &|_| {})
     }

@@ -114,10 +114,12 @@ pub struct PackingParameters {
     /// Two elements of the dense packing are bonded when their gap is below this fraction of
     /// the sum of their radii [-]. Default 0.01.
     pub bond_tolerance: f64,
-    /// Where packings are cached on disk (`packing::cache`): empty for the default
-    /// (`$GRINDING_CONTACT_CACHE`, else `$XDG_CACHE_HOME/grinding-contact/packings`, else
-    /// `~/.cache/grinding-contact/packings`), `off` for none, or an absolute directory. It changes how
-    /// fast a wheel is built, never the wheel. Default empty.
+    /// Where packed and built wheels are cached on disk (`cache`, `packing::cache`,
+    /// `pipeline::model_cache`; a re-instantiation of the same wheels reads them instead of
+    /// building them): empty for the default (`$GRINDING_CONTACT_CACHE`, else
+    /// `$XDG_CACHE_HOME/grinding-contact/packings`, else `~/.cache/grinding-contact/packings`),
+    /// `off` for none, or an absolute directory. It changes how fast a wheel is built, never
+    /// the wheel. Default empty.
     #[serde(default)]
     pub cache: String,
 }

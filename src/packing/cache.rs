@@ -14,15 +14,13 @@
 //! count u64, positions (3 f64 each), radii (f64 each), bond count u64, bonds (2 u32 each),
 //! dense volume fraction f64, shrink factor f64, FNV-1a 64 checksum of everything before it.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 
 use super::{Packing, SinteringRequest};
-use crate::error::{Error, Result};
+use crate::cache::{fnv1a64, read_entry, write_atomically, Reader};
 use crate::geometry::WheelSegment;
-use crate::parameters::field::PACKING_CACHE;
 
 /// Version of the packing algorithm: bump it whenever a change to `packing` (sintering,
 /// relaxation, bonding, shrink) can change the packing of a request, so that old entries are
@@ -33,62 +31,6 @@ pub(crate) const PACKING_VERSION: u32 = 1;
 const FORMAT: u32 = 1;
 
 const MAGIC: &[u8; 8] = b"GCPACK\0\0";
-
-/// The environment variable that overrides the default cache directory: a directory, or
-/// `off` to disable the cache.
-pub(crate) const CACHE_ENV: &str = "GRINDING_CONTACT_CACHE";
-
-/// Where packings are cached.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub(crate) enum CacheLocation {
-    /// No cache.
-    Off,
-    /// This directory.
-    Directory(PathBuf),
-}
-
-impl CacheLocation {
-    /// The location for a setting: `"off"` disables the cache, another non-empty text is the
-    /// directory, which must be absolute (a relative one would depend on the working directory
-    /// of the process that loads the model); an empty one takes `$GRINDING_CONTACT_CACHE` (same
-    /// rules), else `$XDG_CACHE_HOME/grinding-contact/packings`, else
-    /// `$HOME/.cache/grinding-contact/packings`, else no cache.
-    pub(crate) fn resolve(setting: &str) -> Result<Self> {
-        const ALLOWED: &str = "empty (the default location), \"off\" (no cache) or an absolute directory";
-        let from = |text: &str| {
-            if text == "off" {
-                Some(Self::Off)
-            } else if Path::new(text).is_absolute() {
-                Some(Self::Directory(PathBuf::from(text)))
-            } else {
-                None
-            }
-        };
-        if !setting.is_empty() {
-            return from(setting).ok_or_else(|| PACKING_CACHE.error(format!("{setting:?}"), ALLOWED));
-        }
-        if let Some(v) = std::env::var_os(CACHE_ENV).filter(|v| !v.is_empty()) {
-            let text = v.to_string_lossy();
-            return from(&text).ok_or_else(|| Error::OutOfRange {
-                field: "GRINDING_CONTACT_CACHE",
-                value: format!("{text:?}"),
-                allowed: ALLOWED.into(),
-            });
-        }
-        let base = std::env::var_os("XDG_CACHE_HOME")
-            .filter(|v| !v.is_empty())
-            .map(PathBuf::from)
-            .filter(|p| p.is_absolute())
-            .or_else(|| {
-                std::env::var_os("HOME").filter(|v| !v.is_empty()).map(|h| PathBuf::from(h).join(".cache"))
-            })
-            .filter(|p| p.is_absolute());
-        Ok(match base {
-            Some(b) => Self::Directory(b.join("grinding-contact").join("packings")),
-            None => Self::Off,
-        })
-    }
-}
 
 /// The key text of a request on a wheel segment: every input of the packing, floats as their
 /// bits. The half-length of a segment cut along z is appended only when it is finite, so that
@@ -115,16 +57,6 @@ pub fn key(region: &WheelSegment, request: &SinteringRequest) -> String {
         bits(request.bond_tolerance),
         request.seed
     )
-}
-
-/// FNV-1a, 64 bits.
-pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= u64::from(*b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
 }
 
 /// The entry's path for a key.
@@ -160,30 +92,6 @@ pub(crate) fn encode(key: &str, packing: &Packing) -> Vec<u8> {
     out
 }
 
-/// Reads along a byte slice; every read checks the length.
-pub(crate) struct Reader<'a> {
-    pub(crate) bytes: &'a [u8],
-    pub(crate) at: usize,
-}
-
-impl Reader<'_> {
-    pub(crate) fn take(&mut self, n: usize) -> Option<&[u8]> {
-        let end = self.at.checked_add(n)?;
-        let s = self.bytes.get(self.at..end)?;
-        self.at = end;
-        Some(s)
-    }
-    pub(crate) fn u32(&mut self) -> Option<u32> {
-        Some(u32::from_le_bytes(self.take(4)?.try_into().ok()?))
-    }
-    pub(crate) fn u64(&mut self) -> Option<u64> {
-        Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
-    }
-    pub(crate) fn f64(&mut self) -> Option<f64> {
-        Some(f64::from_le_bytes(self.take(8)?.try_into().ok()?))
-    }
-}
-
 /// The packing of an entry's bytes, if they are a whole, uncorrupted entry of this format
 /// for exactly `key`.
 pub fn decode(bytes: &[u8], key: &str) -> Option<Packing> {
@@ -194,7 +102,7 @@ pub fn decode(bytes: &[u8], key: &str) -> Option<Packing> {
     if fnv1a64(body) != u64::from_le_bytes(sum.try_into().ok()?) {
         return None;
     }
-    let mut r = Reader { bytes: body, at: 0 };
+    let mut r = Reader::new(body);
     if r.take(8)? != MAGIC || r.u32()? != FORMAT {
         return None;
     }
@@ -229,7 +137,7 @@ pub fn decode(bytes: &[u8], key: &str) -> Option<Packing> {
     }
     let dense_volume_fraction = r.f64()?;
     let shrink_factor = r.f64()?;
-    if r.at != body.len() {
+    if !r.at_end() {
         return None;
     }
     Some(Packing { positions, radii, bonds, dense_volume_fraction, shrink_factor })
@@ -237,7 +145,7 @@ pub fn decode(bytes: &[u8], key: &str) -> Option<Packing> {
 
 /// The cached packing of `key` in `directory`, if there is a good entry.
 pub fn load(directory: &Path, key: &str) -> Option<Packing> {
-    let bytes = std::fs::read(entry_path(directory, key)).ok()?;
+    let bytes = read_entry(&entry_path(directory, key), None)?;
     decode(&bytes, key)
 }
 
@@ -246,30 +154,6 @@ pub fn load(directory: &Path, key: &str) -> Option<Packing> {
 /// good either way).
 pub fn store(directory: &Path, key: &str, packing: &Packing) -> std::io::Result<()> {
     write_atomically(directory, &entry_path(directory, key), &encode(key, packing))
-}
-
-/// Writes `bytes` to `path` in `directory` (created if missing) through a temporary file in
-/// the same directory renamed into place, so that a reader sees the whole file or none. A
-/// failure leaves the directory as it was.
-pub(crate) fn write_atomically(directory: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    std::fs::create_dir_all(directory)?;
-    // Unique per process and thread, so that concurrent writers never share a temporary file.
-    let tmp = directory.join(format!(
-        ".{}.{}.{:?}.tmp",
-        path.file_name().and_then(|n| n.to_str()).unwrap_or("entry"),
-        std::process::id(),
-        std::thread::current().id()
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
 }
 
 #[cfg(test)]
@@ -327,17 +211,5 @@ mod tests {
         let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names.len(), 1, "{names:?}");
         std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn the_location_follows_the_setting_then_the_environment() {
-        assert_eq!(CacheLocation::resolve("off").unwrap(), CacheLocation::Off);
-        assert_eq!(
-            CacheLocation::resolve("/tmp/x").unwrap(),
-            CacheLocation::Directory(PathBuf::from("/tmp/x"))
-        );
-        // A relative directory would follow the process's working directory: refused, named.
-        let e = CacheLocation::resolve("ZZZ").unwrap_err().to_string();
-        assert!(e.contains("packing_cache") && e.contains("ZZZ") && e.contains("absolute"), "{e}");
     }
 }

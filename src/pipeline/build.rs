@@ -138,9 +138,9 @@ impl PackedWheel {
             seed,
         };
         // The cache gives the packing that sintering would give, bit for bit, or nothing.
-        let cache = match packing::cache::CacheLocation::resolve(&pack.cache)? {
-            packing::cache::CacheLocation::Directory(d) => Some((d, packing::cache::key(&region, &request))),
-            packing::cache::CacheLocation::Off => None,
+        let cache = match crate::cache::CacheLocation::resolve(&pack.cache)? {
+            crate::cache::CacheLocation::Directory(d) => Some((d, packing::cache::key(&region, &request))),
+            crate::cache::CacheLocation::Off => None,
         };
         let cached = cache.as_ref().and_then(|(dir, key)| packing::cache::load(dir, key));
         let from_cache = cached.is_some();

@@ -4,14 +4,20 @@
 //! body and the dressing are rebuilt from the (cached) packing, which costs milliseconds.
 //!
 //! An entry is keyed by everything those products depend on:
-//! - the code: `GC_SOURCE_HASH`, a hash of every file of src/ and data/ and of Cargo.lock
-//!   (build.rs), so that any change of the code, of the shipped tables or of a dependency's
-//!   version makes new entries (old ones are never served, and age out);
+//! - the build: `GC_SOURCE_HASH` (build.rs), a hash of every file of src/ and data/, of
+//!   Cargo.lock and the workspace's Cargo.toml files, of the compiler's version, the target,
+//!   the profile, the target features and the rustc flags, so that any change of the code,
+//!   the shipped tables, a dependency or the way it is compiled makes new entries (old ones
+//!   are never served, and age out);
 //! - the processor's vector extensions, which the factorisation's kernels choose at run time
 //!   (another choice may round differently);
-//! - the seed and the parameters (their Debug text: floats written exactly), all of them except those
-//!   that cannot reach a build: the ensemble size, the cache location, the solver and the
-//!   baselines. A parameter that does not change the wheel but is in the key costs a rebuild,
+//! - the bits of the body and the window grits the products were computed for (a hash):
+//!   whatever made the body (another libm, a changed packing), a different body is another
+//!   entry;
+//! - the seed and the parameters (their Debug text: floats written exactly), all of them
+//!   except those that cannot reach a build: the ensemble size, the cache location, the
+//!   solver and the baselines (named field by field in [`key`], so that a new field must be
+//!   placed). A parameter that does not change the wheel but is in the key costs a rebuild,
 //!   never a wrong wheel.
 //!
 //! The file name is a 64-bit hash of the key text; the text is stored in the entry and
@@ -19,8 +25,10 @@
 //! of another key or whose sizes do not match the wheel it is read for is ignored and
 //! rewritten. Entries are written atomically (`write_atomically`) beside the packings.
 //!
-//! The cache is bounded: after a write, the oldest entries (by modification time; a read
-//! refreshes it) are removed until all of them take at most [`MODEL_CACHE_LIMIT`] bytes.
+//! The cache of built wheels is bounded: after a write, its oldest entries (by modification
+//! time; a read refreshes it) are removed until they take at most [`MODEL_CACHE_LIMIT`]
+//! bytes (the packings, 0.5-1 MB per seed, are not counted), and temporary files of
+//! interrupted writes older than an hour go.
 //!
 //! Layout (little-endian): magic `GCMODEL\0`, format u32, key length u32, key bytes; the
 //! factor's figures (free DOFs, matrix entries, factor entries, factor bytes as u64, the
@@ -32,8 +40,10 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 
+use crate::body::Body;
+use crate::cache::{fnv1a64, read_entry, remove_stale_temporaries, write_atomically, Fnv1a64, Reader};
 use crate::contact::equilibrium::GritColumn;
-use crate::packing::cache::{fnv1a64, write_atomically, Reader};
+use crate::dressing::Grit;
 use crate::parameters::{BaselineParameters, EnsembleParameters, ModelParameters, SolverParameters};
 use crate::solvers::{FactorStatistics, Ordering};
 
@@ -60,20 +70,23 @@ pub(crate) struct FactorProducts {
     pub columns: Vec<GritColumn>,
 }
 
-/// The processor's vector extensions that the factorisation's kernels may use.
+/// The processor's vector extensions that the factorisation's kernels may use: those that
+/// pulp's x86-v3 (AVX2) and x86-v4 (AVX-512) paths test for.
 fn vector_extensions() -> String {
     #[cfg(target_arch = "x86_64")]
     {
-        let mut found = Vec::new();
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            found.push("avx512f");
+        macro_rules! detected {
+            ($($feature:tt),*) => {
+                [$((std::arch::is_x86_feature_detected!($feature), $feature)),*]
+            };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            found.push("avx2");
-        }
-        if std::arch::is_x86_feature_detected!("fma") {
-            found.push("fma");
-        }
+        let found: Vec<&str> = detected!(
+            "sse4.2", "popcnt", "lzcnt", "bmi1", "bmi2", "fma", "f16c", "avx2", "avx512f", "avx512bw",
+            "avx512cd", "avx512dq", "avx512vl"
+        )
+        .into_iter()
+        .filter_map(|(present, name)| present.then_some(name))
+        .collect();
         format!("x86_64 {}", found.join(" "))
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -82,8 +95,51 @@ fn vector_extensions() -> String {
     }
 }
 
-/// The key text of wheel `seed` of `parameters` (see the module doc).
-pub(crate) fn key(parameters: &ModelParameters, seed: u64) -> String {
+/// A hash of the bits of what the factorisation and the spun state read: the body (elements,
+/// masses, inertias, beams, clamps, material) and the window grits, in order. It ties an
+/// entry to the exact body it was computed for, whatever produced that body.
+fn inputs_hash(body: &Body, window: &[&Grit]) -> u64 {
+    let Body { positions, radii, masses, inertias, beams, clamped, material } = body;
+    let mut h = Fnv1a64::default();
+    let float = |h: &mut Fnv1a64, x: f64| h.feed(&x.to_le_bytes());
+    for p in positions {
+        for c in [p.x, p.y, p.z] {
+            float(&mut h, c);
+        }
+    }
+    for x in radii.iter().chain(masses).chain(inertias) {
+        float(&mut h, *x);
+    }
+    for beam in beams {
+        h.feed(&beam.a.to_le_bytes());
+        h.feed(&beam.b.to_le_bytes());
+        float(&mut h, beam.length);
+        float(&mut h, beam.radius);
+    }
+    h.feed(&clamped.iter().map(|&c| u8::from(c)).collect::<Vec<_>>());
+    float(&mut h, material.young_modulus);
+    float(&mut h, material.poisson_ratio);
+    for grit in window {
+        h.feed(&grit.element.to_le_bytes());
+        for c in [grit.peak, grit.peak_offset].iter().flat_map(|v| [v.x, v.y, v.z]) {
+            float(&mut h, c);
+        }
+        float(&mut h, grit.depth);
+        float(&mut h, grit.sharpness);
+    }
+    h.0
+}
+
+/// The key text of wheel `seed` of `parameters` with the dressed `body` and its `window`
+/// grits (see the module doc).
+pub(crate) fn key(parameters: &ModelParameters, seed: u64, body: &Body, window: &[&Grit]) -> String {
+    // What cannot reach a wheel is left out. Named field by field, so that a field added to
+    // one of these structs fails to compile here until it is decided whether it reaches one.
+    let EnsembleParameters { wheels: _ } = parameters.ensemble;
+    let SolverParameters { kind: _, tolerance: _, max_steps: _, time_step_fraction: _, damping_ratio: _ } =
+        parameters.solver;
+    let BaselineParameters { roughness_factor: _, workpiece_young_modulus: _, workpiece_poisson_ratio: _ } =
+        parameters.baseline;
     let mut reach = parameters.clone();
     reach.ensemble = EnsembleParameters::default();
     reach.packing.cache.clear();
@@ -92,10 +148,11 @@ pub(crate) fn key(parameters: &ModelParameters, seed: u64) -> String {
     // Debug writes every float so that it reads back to the same bits (non-finite ones as
     // NaN, inf, -inf), every text quoted: distinct parameters give distinct texts.
     format!(
-        "grinding-contact {} wheel model {FORMAT}; source {}; {}; seed {seed}; {reach:?}",
+        "grinding-contact {} wheel model {FORMAT}; build {}; {}; seed {seed}; inputs {:016x}; {reach:?}",
         env!("CARGO_PKG_VERSION"),
         env!("GC_SOURCE_HASH"),
         vector_extensions(),
+        inputs_hash(body, window),
     )
 }
 
@@ -154,7 +211,7 @@ pub(crate) fn decode(bytes: &[u8], key: &str, dofs: usize, window: usize) -> Opt
     if fnv1a64(body) != u64::from_le_bytes(sum.try_into().ok()?) {
         return None;
     }
-    let mut r = Reader { bytes: body, at: 0 };
+    let mut r = Reader::new(body);
     if r.take(8)? != MAGIC || r.u32()? != FORMAT {
         return None;
     }
@@ -199,30 +256,41 @@ pub(crate) fn decode(bytes: &[u8], key: &str, dofs: usize, window: usize) -> Opt
         let tangential = (0..window).map(|_| vector()).collect::<Option<Vec<_>>>()?;
         columns.push(GritColumn { normal, tangential });
     }
-    if r.at != body.len() {
+    if !r.at_end() {
         return None;
     }
     Some(FactorProducts { statistics, spin, columns })
 }
 
+/// The size of an entry of `key` with `dofs` entries of the spun state and `window` columns.
+fn entry_size(key: &str, dofs: usize, window: usize) -> u64 {
+    let header = 8 + 4 + 4 + key.len() as u64;
+    let statistics = 4 * 8 + 4 + 3 * 8;
+    let spin = 8 + 8 * dofs as u64;
+    let columns = 8 + 2 * 24 * (window as u64) * (window as u64);
+    header + statistics + spin + columns + 8
+}
+
 /// The cached products of `key` in `directory` for a wheel of `dofs` DOFs and `window`
 /// window grits, if there is a good entry (its modification time is then refreshed, so that
-/// the entries in use are the last to go).
+/// the entries in use are the last to go). A file of another size is not read.
 pub(crate) fn load(directory: &Path, key: &str, dofs: usize, window: usize) -> Option<FactorProducts> {
     let path = entry_path(directory, key);
-    let products = decode(&std::fs::read(&path).ok()?, key, dofs, window)?;
+    let bytes = read_entry(&path, Some(entry_size(key, dofs, window)))?;
+    let products = decode(&bytes, key, dofs, window)?;
     if let Ok(file) = std::fs::File::options().append(true).open(&path) {
         let _ = file.set_modified(std::time::SystemTime::now());
     }
     Some(products)
 }
 
-/// Stores the products under `key`, then trims the directory's entries to
-/// [`MODEL_CACHE_LIMIT`]. A failure leaves the cache as it was and is returned; callers may
+/// Stores the products under `key`, then trims the directory's entries of built wheels to
+/// [`MODEL_CACHE_LIMIT`] and removes stale temporary files. A failure leaves the cache as it was and is returned; callers may
 /// ignore it (the wheel is good either way).
 pub(crate) fn store(directory: &Path, key: &str, products: &FactorProducts) -> std::io::Result<()> {
     write_atomically(directory, &entry_path(directory, key), &encode(key, products))?;
     trim(directory, MODEL_CACHE_LIMIT);
+    remove_stale_temporaries(directory);
     Ok(())
 }
 
@@ -306,23 +374,49 @@ mod tests {
 
     #[test]
     fn the_key_follows_what_reaches_a_build_and_not_the_rest() {
+        use crate::body::{Beam, BeamMaterial};
+        let body = Body {
+            positions: (0..3).map(|i| Vector3::new(0.0, 0.0, i as f64 * 1e-3)).collect(),
+            radii: vec![0.5e-3; 3],
+            masses: vec![1e-6; 3],
+            inertias: vec![1e-13; 3],
+            beams: vec![
+                Beam { a: 0, b: 1, length: 1e-3, radius: 0.2e-3 },
+                Beam { a: 1, b: 2, length: 1e-3, radius: 0.2e-3 },
+            ],
+            clamped: vec![true, false, false],
+            material: BeamMaterial { young_modulus: 1e9, poisson_ratio: 0.2 },
+        };
+        let grit = Grit {
+            element: 2,
+            peak: Vector3::new(0.0, 0.6e-3, 2e-3),
+            peak_offset: Vector3::new(0.0, 0.6e-3, 0.0),
+            depth: 1e-6,
+            sharpness: 5e-6,
+        };
         let base = ModelParameters::default();
-        let k = key(&base, 3);
-        assert_ne!(key(&base, 4), k, "the seed");
+        let k = key(&base, 3, &body, &[&grit]);
+        assert_ne!(key(&base, 4, &body, &[&grit]), k, "the seed");
         let mut p = base.clone();
         p.dressing.feed *= 1.0 + f64::EPSILON;
-        assert_ne!(key(&p, 3), k, "a dressing parameter, by one ulp");
+        assert_ne!(key(&p, 3, &body, &[&grit]), k, "a dressing parameter, by one ulp");
         let mut p = base.clone();
         p.process.cutting_speed += 1.0;
-        assert_ne!(key(&p, 3), k, "the cutting speed (the spun state)");
+        assert_ne!(key(&p, 3, &body, &[&grit]), k, "the cutting speed (the spun state)");
+        let mut other = body.clone();
+        other.beams[1].radius *= 1.0 + f64::EPSILON;
+        assert_ne!(key(&base, 3, &other, &[&grit]), k, "a beam of the body, by one ulp");
+        let moved = Grit { peak_offset: Vector3::new(0.0, 0.6e-3, 1e-9), ..grit };
+        assert_ne!(key(&base, 3, &body, &[&moved]), k, "a window grit's peak");
         let mut p = base.clone();
         p.ensemble.wheels += 5;
         p.packing.cache = "/elsewhere".into();
         p.solver.tolerance *= 2.0;
+        p.baseline.roughness_factor *= 2.0;
         assert_eq!(
-            key(&p, 3),
+            key(&p, 3, &body, &[&grit]),
             k,
-            "the ensemble size, the cache location and the solver do not reach a wheel"
+            "the ensemble size, the cache location, the solver and the baselines do not reach a wheel"
         );
     }
 

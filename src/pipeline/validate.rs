@@ -56,7 +56,7 @@ impl ModelParameters {
         BOND_TOLERANCE.range(p.bond_tolerance, 0.0, 0.2)?;
         // The setting itself; the environment's default location is the cache's concern.
         if !p.cache.is_empty() {
-            crate::packing::cache::CacheLocation::resolve(&p.cache)?;
+            crate::cache::CacheLocation::resolve(&p.cache)?;
         }
 
         let d = &self.dressing;

@@ -10,6 +10,7 @@ use super::build::{BodyReport, BuildTimes, DressedWheel, PackedWheel};
 use super::model_cache;
 use super::summary::{summarise, WheelResult};
 use crate::body::{add_offset_force, offset_displacement, Body, DOFS_PER_ELEMENT};
+use crate::cache::CacheLocation;
 use crate::contact::equilibrium::{
     self, Balance, Candidate, Compliance, ContactArc, ContactSettings, Equilibrium, GritColumn,
 };
@@ -18,7 +19,6 @@ use crate::contact::workpiece::{LoadedGrit, WorkpieceLoad};
 use crate::dressing::{self, DressingOutcome};
 use crate::error::Result;
 use crate::geometry::{Slice, WINDOW_GUARD, WINDOW_HALF_LENGTH};
-use crate::packing::cache::CacheLocation;
 use crate::parameters::field::NORMAL_FORCE;
 use crate::parameters::{Loads, ModelParameters};
 use crate::process::{self, LoadCase};
@@ -153,7 +153,10 @@ impl WheelModel {
         let cache = match factors {
             Factors::Compute => None,
             Factors::Cached => match CacheLocation::resolve(&parameters.packing.cache)? {
-                CacheLocation::Directory(d) => Some((d, model_cache::key(parameters, seed))),
+                CacheLocation::Directory(d) => {
+                    let grits: Vec<&dressing::Grit> = window.iter().map(|&g| &dressing.grits[g]).collect();
+                    Some((d, model_cache::key(parameters, seed, &body, &grits)))
+                }
                 CacheLocation::Off => None,
             },
         };
