@@ -77,18 +77,27 @@ fn compare_outputs(c: fmi2Component, parameters: &ModelParameters, loads: &Loads
 
 #[test]
 fn fmu_outputs_equal_the_library_solve_bit_for_bit() {
+    // Each side its own empty cache, so that each packs and factors the wheel (the FMU would
+    // otherwise read what the library wrote).
+    let base = std::env::temp_dir().join(format!("gc-abi-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let (library_cache, fmu_cache) = (base.join("library"), base.join("fmu"));
     let mut parameters = ModelParameters::default();
     parameters.ensemble.wheels = 1;
+    parameters.packing.cache = library_cache.to_string_lossy().into_owned();
     let mut model = ContactModel::build(&parameters).expect("library builds");
     let m10 = Loads::default();
     let m20 = Loads { normal_force: 16.4e3, tangential_force: 8.2e3, set_depth: 20e-6 };
 
     let c = instantiate();
     let n = [vr("nWheels")];
-    // SAFETY: valid instance, one value reference and value each call.
+    let cache = CString::new(fmu_cache.to_string_lossy().into_owned()).expect("no NUL in a temporary path");
+    // SAFETY: valid instance, one value reference and value each call; the string outlives
+    // the call.
     unsafe {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
         assert_eq!(fmi2SetInteger(c, n.as_ptr(), 1, [1].as_ptr()), OK);
+        assert_eq!(fmi2SetString(c, [vr("packingCache")].as_ptr(), 1, [cache.as_ptr()].as_ptr()), OK);
         assert_eq!(fmi2EnterInitializationMode(c), OK);
         assert_eq!(fmi2ExitInitializationMode(c), OK);
     }
@@ -99,6 +108,14 @@ fn fmu_outputs_equal_the_library_solve_bit_for_bit() {
     compare_outputs(c, &parameters, &m20, &mut model);
     // SAFETY: valid instance, freed once.
     unsafe { fmi2FreeInstance(c) };
+    // Both sides built (and stored) their wheel.
+    let built = |dir: &std::path::Path| {
+        std::fs::read_dir(dir).map_or(0, |d| {
+            d.flatten().filter(|e| e.path().extension().is_some_and(|x| x == "gcmodel")).count()
+        })
+    };
+    assert_eq!((built(&library_cache), built(&fmu_cache)), (1, 1));
+    let _ = std::fs::remove_dir_all(&base);
 }
 
 #[test]

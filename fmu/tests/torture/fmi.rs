@@ -310,6 +310,13 @@ impl<'a> Instance<'a> {
         unsafe { (self.fmu.set_integer)(self.c, r.as_ptr(), 1, [x].as_ptr()) }
     }
 
+    pub fn set_string(&self, name: &str, text: &str) -> Status {
+        let r = [vr(name)];
+        let Ok(text) = CString::new(text) else { return ERROR };
+        // SAFETY: one value reference and one NUL-terminated string, alive during the call.
+        unsafe { (self.fmu.set_string)(self.c, r.as_ptr(), 1, [text.as_ptr()].as_ptr()) }
+    }
+
     pub fn get_real_vr(&self, r: u32) -> (Status, f64) {
         let mut x = [f64::NAN];
         // SAFETY: one value reference, one slot.
@@ -326,11 +333,19 @@ impl<'a> Instance<'a> {
     /// Setup, the base configuration (and `seed`), enter and exit initialisation: the status
     /// of fmi2ExitInitializationMode.
     pub fn initialise(&self, seed: i32) -> Status {
+        self.initialise_in(seed, None)
+    }
+
+    /// [`Instance::initialise`] with `packingCache` set to `cache` when given.
+    pub fn initialise_in(&self, seed: i32, cache: Option<&str>) -> Status {
         // SAFETY: valid instance.
         unsafe {
             assert_eq!((self.fmu.setup_experiment)(self.c, 0, 0.0, 0.0, 0, 0.0), OK, "setup");
         }
         self.set_base(seed);
+        if let Some(cache) = cache {
+            assert_eq!(self.set_string("packingCache", cache), OK, "packingCache");
+        }
         // SAFETY: valid instance.
         unsafe {
             assert_eq!((self.fmu.enter_initialization_mode)(self.c), OK, "enter");

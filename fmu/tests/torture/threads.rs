@@ -9,11 +9,12 @@ use crate::{Outcome, Recorder};
 
 const INSTANCES: usize = 8;
 
-/// One instance's life: seed k, initialisation, two steps; what it produced.
-fn life(fmu: &Fmu, k: usize) -> Result<(Vec<u64>, Vec<u8>), String> {
+/// One instance's life: seed k, initialisation (its wheels cached in `cache`), two steps;
+/// what it produced.
+fn life(fmu: &Fmu, k: usize, cache: &std::path::Path) -> Result<(Vec<u64>, Vec<u8>), String> {
     let a = Instance::new(fmu, &format!("thread{k}"));
     let fail = |what: &str, s| format!("instance {k}: {what}: {}: {}", status_name(s), a.log.text());
-    let s = a.initialise(k as i32 + 1);
+    let s = a.initialise_in(k as i32 + 1, Some(&cache.to_string_lossy()));
     if s != OK && s != WARNING {
         return Err(fail("fmi2ExitInitializationMode", s));
     }
@@ -40,15 +41,23 @@ fn life(fmu: &Fmu, k: usize) -> Result<(Vec<u64>, Vec<u8>), String> {
 }
 
 pub fn run(fmu: &Fmu, rec: &mut Recorder) {
+    // Each pass starts from an empty cache, so that the threaded pass builds its eight wheels
+    // at once instead of reading what the first pass wrote. The same directory for both (it
+    // is emptied between them): the cache setting is part of the serialised state.
+    let cache = std::env::temp_dir().join(format!("gc-torture-threads-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&cache);
     let t0 = std::time::Instant::now();
-    let one_by_one: Vec<_> = (0..INSTANCES).map(|k| life(fmu, k)).collect();
+    let one_by_one: Vec<_> = (0..INSTANCES).map(|k| life(fmu, k, &cache)).collect();
     let sequential = t0.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&cache);
     let t1 = std::time::Instant::now();
     let parallel: Vec<_> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..INSTANCES).map(|k| s.spawn(move || life(fmu, k))).collect();
+        let cache = &cache;
+        let handles: Vec<_> = (0..INSTANCES).map(|k| s.spawn(move || life(fmu, k, cache))).collect();
         handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err("thread panicked".into()))).collect()
     });
     let threaded = t1.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&cache);
     rec.figure("one_by_one_seconds", json!((sequential * 10.0).round() / 10.0));
     rec.figure("eight_threads_seconds", json!((threaded * 10.0).round() / 10.0));
     for k in 0..INSTANCES {
