@@ -102,6 +102,10 @@ fn inputs_hash(body: &Body, window: &[&Grit]) -> u64 {
     let Body { positions, radii, masses, inertias, beams, clamped, material } = body;
     let mut h = Fnv1a64::default();
     let float = |h: &mut Fnv1a64, x: f64| h.feed(&x.to_le_bytes());
+    // The counts first, so that no two bodies' sequences run together alike.
+    for n in [positions.len(), beams.len(), window.len()] {
+        h.feed(&(n as u64).to_le_bytes());
+    }
     for p in positions {
         for c in [p.x, p.y, p.z] {
             float(&mut h, c);
