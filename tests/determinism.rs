@@ -35,11 +35,11 @@ fn outputs_with_threads(threads: usize) -> grinding_contact::model::ContactOutpu
 }
 
 #[test]
-fn one_and_two_threads_give_identical_outputs() {
+fn one_two_and_three_threads_give_identical_outputs() {
     let one = outputs_with_threads(1);
-    let two = outputs_with_threads(2);
     assert!(one.contact_length > 0.0);
-    assert_eq!(one, two);
+    assert_eq!(outputs_with_threads(2), one);
+    assert_eq!(outputs_with_threads(3), one);
 }
 
 #[test]
