@@ -296,9 +296,10 @@ pub(crate) fn solve_from(
     // between it and the current one where that is what ended the iteration.
     let mut previous_reaction: Option<Vec<f64>> = None;
     let mut set_valued: Option<f64> = None;
+    let mut combined: CombinedColumns = vec![None; n];
     while iterations < settings.max_iterations {
         iterations += 1;
-        let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio);
+        let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio, &mut combined);
         let reaction = react(candidates, &peaks, settings, hint)?;
         hint = Some(reaction.face);
         if !compliance.is_rigid() {
@@ -360,7 +361,7 @@ pub(crate) fn solve_from(
     }
     // Report the state the final forces produce, and how far it is from them; a set-valued
     // balance reports the settled forces themselves.
-    let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio);
+    let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio, &mut combined);
     let mut reaction = react(candidates, &peaks, settings, hint)?;
     let mismatch: f64 = match set_valued {
         Some(gap) => {
@@ -424,14 +425,57 @@ fn peak_displacements(
     displacement
 }
 
+/// The (y, z) parts of the combined columns c_n,i + mu c_t,i of the grits that have carried a
+/// force in one balance, made the first time a grit carries one (the same numbers as
+/// [`peak_displacements`] forms at each call).
+type CombinedColumns = Vec<Option<Vec<[f64; 2]>>>;
+
+/// The y and z of [`peak_displacements`], bit for bit (every component is summed over the
+/// grits in the same order, each term formed by the same operations), from the combined
+/// columns kept in `combined`.
+fn peak_shifts(
+    n: usize,
+    compliance: &dyn Compliance,
+    forces: &[f64],
+    force_ratio: f64,
+    combined: &mut CombinedColumns,
+) -> Vec<[f64; 2]> {
+    let mut shift = vec![[0.0; 2]; n];
+    for (j, &f) in forces.iter().enumerate() {
+        if f == 0.0 {
+            continue;
+        }
+        if combined[j].is_none() {
+            if let Some(column) = compliance.column(j) {
+                combined[j] = Some(
+                    column
+                        .normal
+                        .iter()
+                        .zip(&column.tangential)
+                        .map(|(c_n, c_t)| [c_n.y + force_ratio * c_t.y, c_n.z + force_ratio * c_t.z])
+                        .collect(),
+                );
+            }
+        }
+        if let Some(column) = &combined[j] {
+            for (s, c) in shift.iter_mut().zip(column) {
+                s[0] += f * c[0];
+                s[1] += f * c[1];
+            }
+        }
+    }
+    shift
+}
+
 fn loaded_peaks(
     candidates: &[Candidate],
     compliance: &dyn Compliance,
     forces: &[f64],
     force_ratio: f64,
+    combined: &mut CombinedColumns,
 ) -> Peaks {
-    let displacement = peak_displacements(candidates.len(), compliance, forces, force_ratio);
-    let y: Vec<f64> = candidates.iter().zip(&displacement).map(|(c, d)| c.peak.y + d.y).collect();
+    let displacement = peak_shifts(candidates.len(), compliance, forces, force_ratio, combined);
+    let y: Vec<f64> = candidates.iter().zip(&displacement).map(|(c, d)| c.peak.y + d[0]).collect();
     let self_compliance: Vec<f64> = (0..candidates.len())
         .map(|j| match compliance.column(j) {
             Some(c) => (-(c.normal[j].y + force_ratio * c.tangential[j].y)).max(0.0),
@@ -440,7 +484,7 @@ fn loaded_peaks(
         .collect();
     Peaks {
         free_y: y.iter().zip(&self_compliance).zip(forces).map(|((y, c), f)| y + c * f).collect(),
-        z: candidates.iter().zip(&displacement).map(|(c, d)| c.peak.z + d.z).collect(),
+        z: candidates.iter().zip(&displacement).map(|(c, d)| c.peak.z + d[1]).collect(),
         y,
         self_compliance,
     }
