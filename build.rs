@@ -51,9 +51,16 @@ fn main() {
         feed(&[0]);
     }
     let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
-    let version =
-        std::process::Command::new(&rustc).arg("-vV").output().map(|o| o.stdout).unwrap_or_default();
-    feed(&version);
+    let version = std::process::Command::new(&rustc).arg("-vV").output().ok().filter(|o| o.status.success());
+    match &version {
+        Some(output) => feed(&output.stdout),
+        None => {
+            // The hash then stands for "an unknown compiler": entries it keys are shared only
+            // with builds that could not ask theirs either.
+            println!("cargo:warning=`{rustc} -vV` failed: the cache of built wheels keys this build without the compiler's version");
+            feed(b"rustc -vV failed");
+        }
+    }
     for name in ["TARGET", "PROFILE", "OPT_LEVEL", "CARGO_CFG_TARGET_FEATURE", "CARGO_ENCODED_RUSTFLAGS"] {
         feed(name.as_bytes());
         feed(&[0]);
@@ -64,6 +71,9 @@ fn main() {
     println!("cargo:rerun-if-changed=src");
     println!("cargo:rerun-if-changed=data");
     println!("cargo:rerun-if-changed=Cargo.lock");
+    for name in ["RUSTFLAGS", "CARGO_ENCODED_RUSTFLAGS", "RUSTC"] {
+        println!("cargo:rerun-if-env-changed={name}");
+    }
     for path in list.iter().filter(|p| p.ends_with("Cargo.toml")) {
         println!("cargo:rerun-if-changed={}", path.display());
     }

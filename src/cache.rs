@@ -174,15 +174,24 @@ pub(crate) fn write_atomically(directory: &Path, path: &Path, bytes: &[u8]) -> s
     result
 }
 
-/// Removes the temporary files (`.*.tmp`) of `directory` older than [`STALE_TEMPORARY`]:
-/// those of writers that were killed before their rename.
+/// Whether `name` is a temporary file of [`write_atomically`] for an entry of this cache:
+/// `.` + 16 hex digits + `.gcpack.` or `.gcmodel.` + process and thread + `.tmp`. Nothing
+/// else in the directory (which may be any directory a user names) is ever removed.
+fn is_entry_temporary(name: &str) -> bool {
+    let Some(rest) = name.strip_prefix('.') else { return false };
+    let hex = rest.get(..16).is_some_and(|h| h.bytes().all(|b| b.is_ascii_hexdigit()));
+    let kind = rest.get(16..).is_some_and(|t| t.starts_with(".gcpack.") || t.starts_with(".gcmodel."));
+    hex && kind && name.ends_with(".tmp")
+}
+
+/// Removes this cache's temporary files in `directory` older than [`STALE_TEMPORARY`]: those
+/// of writers that were killed before their rename.
 pub(crate) fn remove_stale_temporaries(directory: &Path) {
     let Ok(listing) = std::fs::read_dir(directory) else { return };
     let now = SystemTime::now();
     for entry in listing.flatten() {
         let name = entry.file_name();
-        let name = name.to_string_lossy();
-        if !(name.starts_with('.') && name.ends_with(".tmp")) {
+        if !is_entry_temporary(&name.to_string_lossy()) {
             continue;
         }
         let old = entry
@@ -222,13 +231,19 @@ mod tests {
         assert_eq!(read_entry(&path, Some(6)), None, "another size");
         assert_eq!(read_entry(&dir, None), None, "a directory");
         assert_eq!(read_entry(&dir.join("missing"), None), None);
-        let (old, new) = (dir.join(".a.gcmodel.1.tmp"), dir.join(".b.gcmodel.1.tmp"));
-        std::fs::write(&old, b"x").unwrap();
-        std::fs::write(&new, b"x").unwrap();
-        let file = std::fs::File::options().append(true).open(&old).unwrap();
-        file.set_modified(SystemTime::now() - 2 * STALE_TEMPORARY).unwrap();
+        let old = dir.join(".0123456789abcdef.gcmodel.1.ThreadId(2).tmp");
+        let new = dir.join(".0123456789abcdef.gcpack.1.ThreadId(3).tmp");
+        // Old, but not ours: a user's file in a directory they named.
+        let foreign = dir.join(".session.tmp");
+        for p in [&old, &new, &foreign] {
+            std::fs::write(p, b"x").unwrap();
+        }
+        for p in [&old, &foreign] {
+            let file = std::fs::File::options().append(true).open(p).unwrap();
+            file.set_modified(SystemTime::now() - 2 * STALE_TEMPORARY).unwrap();
+        }
         remove_stale_temporaries(&dir);
-        assert!(!old.exists() && new.exists() && path.exists());
+        assert!(!old.exists() && new.exists() && foreign.exists() && path.exists());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

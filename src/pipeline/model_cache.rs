@@ -15,9 +15,9 @@
 //!   whatever made the body (another libm, a changed packing), a different body is another
 //!   entry;
 //! - the seed and the parameters (their Debug text: floats written exactly), all of them
-//!   except those that cannot reach a build: the ensemble size, the cache location, the
-//!   solver and the baselines (named field by field in [`key`], so that a new field must be
-//!   placed). A parameter that does not change the wheel but is in the key costs a rebuild,
+//!   except those that cannot reach a build: the ensemble size and first seed, the cache
+//!   location, the solver and the baselines (named field by field in [`key`], so that a new
+//!   field must be placed). A parameter that does not change the wheel but is in the key costs a rebuild,
 //!   never a wrong wheel.
 //!
 //! The file name is a 64-bit hash of the key text; the text is stored in the entry and
@@ -40,7 +40,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 
-use crate::body::Body;
+use crate::body::{Beam, BeamMaterial, Body};
 use crate::cache::{fnv1a64, read_entry, remove_stale_temporaries, write_atomically, Fnv1a64, Reader};
 use crate::contact::equilibrium::GritColumn;
 use crate::dressing::Grit;
@@ -114,22 +114,24 @@ fn inputs_hash(body: &Body, window: &[&Grit]) -> u64 {
     for x in radii.iter().chain(masses).chain(inertias) {
         float(&mut h, *x);
     }
-    for beam in beams {
-        h.feed(&beam.a.to_le_bytes());
-        h.feed(&beam.b.to_le_bytes());
-        float(&mut h, beam.length);
-        float(&mut h, beam.radius);
+    // Every field named, so that a field added to one of these types fails to compile here.
+    for Beam { a, b, length, radius } in beams {
+        h.feed(&a.to_le_bytes());
+        h.feed(&b.to_le_bytes());
+        float(&mut h, *length);
+        float(&mut h, *radius);
     }
     h.feed(&clamped.iter().map(|&c| u8::from(c)).collect::<Vec<_>>());
-    float(&mut h, material.young_modulus);
-    float(&mut h, material.poisson_ratio);
-    for grit in window {
-        h.feed(&grit.element.to_le_bytes());
-        for c in [grit.peak, grit.peak_offset].iter().flat_map(|v| [v.x, v.y, v.z]) {
+    let BeamMaterial { young_modulus, poisson_ratio } = material;
+    float(&mut h, *young_modulus);
+    float(&mut h, *poisson_ratio);
+    for &&Grit { element, peak, peak_offset, depth, sharpness } in window {
+        h.feed(&element.to_le_bytes());
+        for c in [peak, peak_offset].iter().flat_map(|v| [v.x, v.y, v.z]) {
             float(&mut h, c);
         }
-        float(&mut h, grit.depth);
-        float(&mut h, grit.sharpness);
+        float(&mut h, depth);
+        float(&mut h, sharpness);
     }
     h.0
 }
@@ -147,6 +149,8 @@ pub(crate) fn key(parameters: &ModelParameters, seed: u64, body: &Body, window: 
     let mut reach = parameters.clone();
     reach.ensemble = EnsembleParameters::default();
     reach.packing.cache.clear();
+    // The ensemble's first seed: the wheel's own seed is `seed`.
+    reach.packing.seed = 0;
     reach.solver = SolverParameters::default();
     reach.baseline = BaselineParameters::default();
     // Debug writes every float so that it reads back to the same bits (non-finite ones as
@@ -378,7 +382,6 @@ mod tests {
 
     #[test]
     fn the_key_follows_what_reaches_a_build_and_not_the_rest() {
-        use crate::body::{Beam, BeamMaterial};
         let body = Body {
             positions: (0..3).map(|i| Vector3::new(0.0, 0.0, i as f64 * 1e-3)).collect(),
             radii: vec![0.5e-3; 3],
@@ -417,10 +420,12 @@ mod tests {
         p.packing.cache = "/elsewhere".into();
         p.solver.tolerance *= 2.0;
         p.baseline.roughness_factor *= 2.0;
+        // Wheel 3 of an ensemble from seed 1 is wheel 0 of one from seed 3.
+        p.packing.seed += 2;
         assert_eq!(
             key(&p, 3, &body, &[&grit]),
             k,
-            "the ensemble size, the cache location, the solver and the baselines do not reach a wheel"
+            "the ensemble size and first seed, the cache location, the solver and the baselines do not reach a wheel"
         );
     }
 
