@@ -55,7 +55,9 @@ pub trait Compliance {
     /// Makes the columns of the listed candidates available (computing them if needed).
     /// The values must not depend on which columns were computed before or together.
     fn ensure_columns(&mut self, candidates: &[usize]) -> Result<()>;
-    /// The column of a candidate, if available. A rigid wheel has none.
+    /// The column of a candidate, if available, with one entry per candidate in its normal
+    /// and its tangential part. A rigid wheel has none. A column, once returned, stays the
+    /// same for the life of the value (a balance keeps combinations of it).
     fn column(&self, candidate: usize) -> Option<&GritColumn>;
     /// Whether the wheel is rigid (no column is ever needed).
     fn is_rigid(&self) -> bool {
@@ -299,7 +301,7 @@ pub(crate) fn solve_from(
     let mut combined: CombinedColumns = vec![None; n];
     while iterations < settings.max_iterations {
         iterations += 1;
-        let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio, &mut combined);
+        let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio, &mut combined)?;
         let reaction = react(candidates, &peaks, settings, hint)?;
         hint = Some(reaction.face);
         if !compliance.is_rigid() {
@@ -361,7 +363,7 @@ pub(crate) fn solve_from(
     }
     // Report the state the final forces produce, and how far it is from them; a set-valued
     // balance reports the settled forces themselves.
-    let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio, &mut combined);
+    let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio, &mut combined)?;
     let mut reaction = react(candidates, &peaks, settings, hint)?;
     let mismatch: f64 = match set_valued {
         Some(gap) => {
@@ -426,20 +428,20 @@ fn peak_displacements(
 }
 
 /// The (y, z) parts of the combined columns c_n,i + mu c_t,i of the grits that have carried a
-/// force in one balance, made the first time a grit carries one (the same numbers as
-/// [`peak_displacements`] forms at each call).
+/// force in one balance, made the first time a grit carries one and its column is available
+/// (the same numbers as [`peak_displacements`] forms at each call).
 type CombinedColumns = Vec<Option<Vec<[f64; 2]>>>;
 
 /// The y and z of [`peak_displacements`], bit for bit (every component is summed over the
 /// grits in the same order, each term formed by the same operations), from the combined
-/// columns kept in `combined`.
+/// columns kept in `combined`. A column without one entry per candidate is an error.
 fn peak_shifts(
     n: usize,
     compliance: &dyn Compliance,
     forces: &[f64],
     force_ratio: f64,
     combined: &mut CombinedColumns,
-) -> Vec<[f64; 2]> {
+) -> Result<Vec<[f64; 2]>> {
     let mut shift = vec![[0.0; 2]; n];
     for (j, &f) in forces.iter().enumerate() {
         if f == 0.0 {
@@ -447,6 +449,13 @@ fn peak_shifts(
         }
         if combined[j].is_none() {
             if let Some(column) = compliance.column(j) {
+                if column.normal.len() != n || column.tangential.len() != n {
+                    return Err(Error::Usage(format!(
+                        "compliance column {j}: {} normal and {} tangential entries, {n} (one per candidate) expected",
+                        column.normal.len(),
+                        column.tangential.len()
+                    )));
+                }
                 combined[j] = Some(
                     column
                         .normal
@@ -464,7 +473,7 @@ fn peak_shifts(
             }
         }
     }
-    shift
+    Ok(shift)
 }
 
 fn loaded_peaks(
@@ -473,8 +482,8 @@ fn loaded_peaks(
     forces: &[f64],
     force_ratio: f64,
     combined: &mut CombinedColumns,
-) -> Peaks {
-    let displacement = peak_shifts(candidates.len(), compliance, forces, force_ratio, combined);
+) -> Result<Peaks> {
+    let displacement = peak_shifts(candidates.len(), compliance, forces, force_ratio, combined)?;
     let y: Vec<f64> = candidates.iter().zip(&displacement).map(|(c, d)| c.peak.y + d[0]).collect();
     let self_compliance: Vec<f64> = (0..candidates.len())
         .map(|j| match compliance.column(j) {
@@ -482,12 +491,12 @@ fn loaded_peaks(
             None => 0.0,
         })
         .collect();
-    Peaks {
+    Ok(Peaks {
         free_y: y.iter().zip(&self_compliance).zip(forces).map(|((y, c), f)| y + c * f).collect(),
         z: candidates.iter().zip(&displacement).map(|(c, d)| c.peak.z + d[1]).collect(),
         y,
         self_compliance,
-    }
+    })
 }
 
 /// The A'-A and A-B reactions for a face level w (Eqs. 15-17, 21), for a loaded state of
@@ -835,6 +844,79 @@ mod tests {
         let z_min = |s: &Equilibrium| s.contacts.iter().map(|c| c.z).fold(f64::MAX, f64::min);
         assert!(z_min(&heavy) < z_min(&light));
         assert!(heavy.peak_penetration > light.peak_penetration);
+    }
+
+    /// A compliance whose columns become available one call of `ensure_columns` at a time.
+    struct Appearing {
+        columns: Vec<GritColumn>,
+        available: Vec<bool>,
+    }
+
+    impl Compliance for Appearing {
+        fn ensure_columns(&mut self, candidates: &[usize]) -> Result<()> {
+            for &j in candidates {
+                self.available[j] = true;
+            }
+            Ok(())
+        }
+        fn column(&self, candidate: usize) -> Option<&GritColumn> {
+            self.available[candidate].then(|| &self.columns[candidate])
+        }
+    }
+
+    /// `peak_shifts` with its combined columns gives the y and z of `peak_displacements`
+    /// bit for bit: random columns and forces (zeros among them), several force ratios, the
+    /// columns appearing between calls, the same cache reused across calls.
+    #[test]
+    fn peak_shifts_are_the_y_and_z_of_peak_displacements_bit_for_bit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let value = |rng: &mut rand_chacha::ChaCha8Rng| {
+            // Magnitudes over many decades and both signs, so that rounding shows.
+            let m: f64 = rng.random_range(-12.0..-3.0);
+            let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+            sign * 10f64.powf(m) * rng.random::<f64>()
+        };
+        for trial in 0..200 {
+            let n = 1 + trial % 37;
+            let columns: Vec<GritColumn> = (0..n)
+                .map(|_| GritColumn {
+                    normal: (0..n)
+                        .map(|_| Vector3::new(value(&mut rng), value(&mut rng), value(&mut rng)))
+                        .collect(),
+                    tangential: (0..n)
+                        .map(|_| Vector3::new(value(&mut rng), value(&mut rng), value(&mut rng)))
+                        .collect(),
+                })
+                .collect();
+            let mut compliance = Appearing { columns, available: vec![false; n] };
+            let ratio = [0.5, 0.49, -0.3, 1e-300, 3.7, f64::MIN_POSITIVE][trial % 6];
+            let mut combined: CombinedColumns = vec![None; n];
+            for _ in 0..4 {
+                let forces: Vec<f64> = (0..n)
+                    .map(|_| if rng.random::<f64>() < 0.3 { 0.0 } else { rng.random::<f64>() * 5.0 })
+                    .collect();
+                let shifts = peak_shifts(n, &compliance, &forces, ratio, &mut combined).unwrap();
+                let full = peak_displacements(n, &compliance, &forces, ratio);
+                for (s, d) in shifts.iter().zip(&full) {
+                    assert_eq!(
+                        (s[0].to_bits(), s[1].to_bits()),
+                        (d.y.to_bits(), d.z.to_bits()),
+                        "trial {trial}"
+                    );
+                }
+                let next: Vec<usize> = (0..n).filter(|_| rng.random::<f64>() < 0.4).collect();
+                compliance.ensure_columns(&next).unwrap();
+            }
+        }
+    }
+
+    #[test]
+    fn a_column_of_the_wrong_length_is_an_error() {
+        let mut compliance = OneLooseGrit::new(3, 1, 1e-6);
+        compliance.columns[1].tangential.pop();
+        let e = peak_shifts(3, &compliance, &[0.0, 1.0, 0.0], 0.5, &mut vec![None; 3]).unwrap_err();
+        assert!(e.to_string().contains("compliance column 1"), "{e}");
     }
 
     /// A wheel rigid but for one grit, whose peak rises `lift` [m/N] under its own force.
