@@ -79,9 +79,9 @@ fn compare_outputs(c: fmi2Component, parameters: &ModelParameters, loads: &Loads
 fn fmu_outputs_equal_the_library_solve_bit_for_bit() {
     // Each side its own empty cache, so that each packs and factors the wheel (the FMU would
     // otherwise read what the library wrote).
-    let base = std::env::temp_dir().join(format!("gc-abi-test-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&base);
-    let (library_cache, fmu_cache) = (base.join("library"), base.join("fmu"));
+    let guard = RemovedOnDrop(std::env::temp_dir().join(format!("gc-abi-test-{}", std::process::id())));
+    let _ = std::fs::remove_dir_all(&guard.0);
+    let (library_cache, fmu_cache) = (guard.0.join("library"), guard.0.join("fmu"));
     let mut parameters = ModelParameters::default();
     parameters.ensemble.wheels = 1;
     parameters.packing.cache = library_cache.to_string_lossy().into_owned();
@@ -115,7 +115,15 @@ fn fmu_outputs_equal_the_library_solve_bit_for_bit() {
         })
     };
     assert_eq!((built(&library_cache), built(&fmu_cache)), (1, 1));
-    let _ = std::fs::remove_dir_all(&base);
+}
+
+/// A directory removed when dropped (also when an assertion fails).
+struct RemovedOnDrop(std::path::PathBuf);
+
+impl Drop for RemovedOnDrop {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
 }
 
 #[test]

@@ -40,16 +40,28 @@ fn life(fmu: &Fmu, k: usize, cache: &std::path::Path) -> Result<(Vec<u64>, Vec<u
     Ok((out, bytes))
 }
 
+/// A directory removed when dropped (also when a pass panics).
+struct EmptiedOnDrop(std::path::PathBuf);
+
+impl Drop for EmptiedOnDrop {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
 pub fn run(fmu: &Fmu, rec: &mut Recorder) {
     // Each pass starts from an empty cache, so that the threaded pass builds its eight wheels
     // at once instead of reading what the first pass wrote. The same directory for both (it
     // is emptied between them): the cache setting is part of the serialised state.
-    let cache = std::env::temp_dir().join(format!("gc-torture-threads-{}", std::process::id()));
+    let guard =
+        EmptiedOnDrop(std::env::temp_dir().join(format!("gc-torture-threads-{}", std::process::id())));
+    let cache = guard.0.clone();
     let _ = std::fs::remove_dir_all(&cache);
     let t0 = std::time::Instant::now();
     let one_by_one: Vec<_> = (0..INSTANCES).map(|k| life(fmu, k, &cache)).collect();
     let sequential = t0.elapsed().as_secs_f64();
     let _ = std::fs::remove_dir_all(&cache);
+    assert!(!cache.exists(), "{} could not be emptied between the passes", cache.display());
     let t1 = std::time::Instant::now();
     let parallel: Vec<_> = std::thread::scope(|s| {
         let cache = &cache;
@@ -57,7 +69,7 @@ pub fn run(fmu: &Fmu, rec: &mut Recorder) {
         handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err("thread panicked".into()))).collect()
     });
     let threaded = t1.elapsed().as_secs_f64();
-    let _ = std::fs::remove_dir_all(&cache);
+    drop(guard);
     rec.figure("one_by_one_seconds", json!((sequential * 10.0).round() / 10.0));
     rec.figure("eight_threads_seconds", json!((threaded * 10.0).round() / 10.0));
     for k in 0..INSTANCES {
