@@ -80,7 +80,7 @@ pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
     h.0
 }
 
-/// FNV-1a, 64 bits, fed piece by piece (also as an `io::Write` sink).
+/// FNV-1a, 64 bits, fed piece by piece.
 pub(crate) struct Fnv1a64(pub(crate) u64);
 
 impl Default for Fnv1a64 {
@@ -98,13 +98,22 @@ impl Fnv1a64 {
     }
 }
 
-impl Write for Fnv1a64 {
-    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
-        self.feed(bytes);
-        Ok(bytes.len())
+/// FNV-1a, 128 bits, fed piece by piece: the hash that names the inputs of a built wheel in
+/// its key (an accidental collision of two bodies is then out of reach).
+pub(crate) struct Fnv1a128(pub(crate) u128);
+
+impl Default for Fnv1a128 {
+    fn default() -> Self {
+        Self(0x6c62_272e_07bb_0142_62b8_2175_6295_c58d)
     }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
+}
+
+impl Fnv1a128 {
+    pub(crate) fn feed(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 ^= u128::from(*b);
+            self.0 = self.0.wrapping_mul(0x0000_0000_0100_0000_0000_0000_0000_013b);
+        }
     }
 }
 

@@ -170,7 +170,8 @@ fn a_cached_wheel_is_the_built_wheel() {
 /// that the factorisation builds: the ensemble gives the same outputs bit for bit, cold
 /// (entries written), warm (entries read: no factorisation) and with the cache off; the
 /// wheel's spun window grits and columns are the same numbers, its displacement field (which
-/// factors again) is the same field; a corrupt entry is rebuilt, never read.
+/// factors again) is the same field; a corrupt entry is rebuilt, never read; another dressing
+/// is not served, another contact law (the same wheels) is.
 #[test]
 fn a_wheel_from_the_cache_of_built_wheels_is_the_built_wheel() {
     use grinding_contact::model::WheelBuilt;
@@ -242,4 +243,24 @@ fn a_wheel_from_the_cache_of_built_wheels_is_the_built_wheel() {
     let (mut off, off_reports) = build("off");
     assert_eq!(off_reports, [(false, false); 2]);
     assert_eq!(off.solve(&loads).unwrap(), outputs);
+    // Another contact law and work speed make the same wheels: served, and the outputs those
+    // of a build without the cache.
+    let mut law = parameters.clone();
+    law.contact.yield_stress = Some(1.3e9);
+    law.process.work_speed *= 1.5;
+    let served = |setting: &str| {
+        let mut p = law.clone();
+        p.packing.cache = setting.to_string();
+        let reports = Mutex::new(Vec::new());
+        let mut model = ContactModel::build_with_progress(&p, &|w: &WheelBuilt| {
+            reports.lock().unwrap().push(w.model_from_cache)
+        })
+        .unwrap();
+        (model.solve(&loads).unwrap(), reports.into_inner().unwrap())
+    };
+    let (with_cache, reports) = served(&cache.setting());
+    assert_eq!(reports, [true; 2]);
+    let (without, _) = served("off");
+    assert_ne!(with_cache, outputs, "another law gives other outputs");
+    assert_eq!(with_cache, without);
 }

@@ -4,21 +4,20 @@
 //! body and the dressing are rebuilt from the (cached) packing, which costs milliseconds.
 //!
 //! An entry is keyed by everything those products depend on:
+//! - what they are computed from: a 128-bit hash of the bits of the arguments of the
+//!   build's `factor_products` (the dressed body, the window grits in window order, the
+//!   centrifugal load), which reads nothing else. So the wheel's parameters and seed enter
+//!   only through what they made: two parameter sets that make the same body (a study of the
+//!   contact law, the work speed, the machine stiffness, the loads) share their entries, and
+//!   whatever made a body (another libm, a changed packing), a different body is another
+//!   entry;
 //! - the build: `GC_SOURCE_HASH` (build.rs), a hash of every file of src/ and data/, of
 //!   Cargo.lock and the workspace's Cargo.toml files, of the compiler's version, the target,
 //!   the profile, the target features and the rustc flags, so that any change of the code,
 //!   the shipped tables, a dependency or the way it is compiled makes new entries (old ones
 //!   are never served, and age out);
 //! - the processor's vector extensions, which the factorisation's kernels choose at run time
-//!   (another choice may round differently);
-//! - the bits of the body and the window grits the products were computed for (a hash):
-//!   whatever made the body (another libm, a changed packing), a different body is another
-//!   entry;
-//! - the seed and the parameters (their Debug text: floats written exactly), all of them
-//!   except those that cannot reach a build: the ensemble size and first seed, the cache
-//!   location, the solver and the baselines (named field by field in [`key`], so that a new
-//!   field must be placed). A parameter that does not change the wheel but is in the key costs a rebuild,
-//!   never a wrong wheel.
+//!   (another choice may round differently).
 //!
 //! The file name is a 64-bit hash of the key text; the text is stored in the entry and
 //! compared on reading. An entry that is truncated, corrupt (checksum), of another format,
@@ -41,10 +40,9 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 
 use crate::body::{Beam, BeamMaterial, Body};
-use crate::cache::{fnv1a64, read_entry, remove_stale_temporaries, write_atomically, Fnv1a64, Reader};
+use crate::cache::{fnv1a64, read_entry, remove_stale_temporaries, write_atomically, Fnv1a128, Reader};
 use crate::contact::equilibrium::GritColumn;
 use crate::dressing::Grit;
-use crate::parameters::{BaselineParameters, EnsembleParameters, ModelParameters, SolverParameters};
 use crate::solvers::{FactorStatistics, Ordering};
 
 /// Version of the file layout.
@@ -95,15 +93,16 @@ fn vector_extensions() -> String {
     }
 }
 
-/// A hash of the bits of what the factorisation and the spun state read: the body (elements,
-/// masses, inertias, beams, clamps, material) and the window grits, in order. It ties an
-/// entry to the exact body it was computed for, whatever produced that body.
-fn inputs_hash(body: &Body, window: &[&Grit]) -> u64 {
+/// A hash of the bits of everything [`FactorProducts`] are computed from (the arguments of
+/// the build's `factor_products`): the body (elements, masses, inertias, beams, clamps,
+/// material), the window grits in window order and the centrifugal load. Every field is
+/// named, so that a field added to one of these types fails to compile here.
+fn inputs_hash(body: &Body, window: &[&Grit], centrifugal: &[f64]) -> u128 {
     let Body { positions, radii, masses, inertias, beams, clamped, material } = body;
-    let mut h = Fnv1a64::default();
-    let float = |h: &mut Fnv1a64, x: f64| h.feed(&x.to_le_bytes());
-    // The counts first, so that no two bodies' sequences run together alike.
-    for n in [positions.len(), beams.len(), window.len()] {
+    let mut h = Fnv1a128::default();
+    let float = |h: &mut Fnv1a128, x: f64| h.feed(&x.to_le_bytes());
+    // The counts first, so that no two inputs' sequences run together alike.
+    for n in [positions.len(), beams.len(), window.len(), centrifugal.len()] {
         h.feed(&(n as u64).to_le_bytes());
     }
     for p in positions {
@@ -114,7 +113,6 @@ fn inputs_hash(body: &Body, window: &[&Grit]) -> u64 {
     for x in radii.iter().chain(masses).chain(inertias) {
         float(&mut h, *x);
     }
-    // Every field named, so that a field added to one of these types fails to compile here.
     for Beam { a, b, length, radius } in beams {
         h.feed(&a.to_le_bytes());
         h.feed(&b.to_le_bytes());
@@ -133,34 +131,21 @@ fn inputs_hash(body: &Body, window: &[&Grit]) -> u64 {
         float(&mut h, depth);
         float(&mut h, sharpness);
     }
+    for x in centrifugal {
+        float(&mut h, *x);
+    }
     h.0
 }
 
-/// The key text of wheel `seed` of `parameters` with the dressed `body` and its `window`
-/// grits (see the module doc).
-pub(crate) fn key(parameters: &ModelParameters, seed: u64, body: &Body, window: &[&Grit]) -> String {
-    // What cannot reach a wheel is left out. Named field by field, so that a field added to
-    // one of these structs fails to compile here until it is decided whether it reaches one.
-    let EnsembleParameters { wheels: _ } = parameters.ensemble;
-    let SolverParameters { kind: _, tolerance: _, max_steps: _, time_step_fraction: _, damping_ratio: _ } =
-        parameters.solver;
-    let BaselineParameters { roughness_factor: _, workpiece_young_modulus: _, workpiece_poisson_ratio: _ } =
-        parameters.baseline;
-    let mut reach = parameters.clone();
-    reach.ensemble = EnsembleParameters::default();
-    reach.packing.cache.clear();
-    // The ensemble's first seed: the wheel's own seed is `seed`.
-    reach.packing.seed = 0;
-    reach.solver = SolverParameters::default();
-    reach.baseline = BaselineParameters::default();
-    // Debug writes every float so that it reads back to the same bits (non-finite ones as
-    // NaN, inf, -inf), every text quoted: distinct parameters give distinct texts.
+/// The key text of the products of `body`, its `window` grits and the `centrifugal` load
+/// (see the module doc).
+pub(crate) fn key(body: &Body, window: &[&Grit], centrifugal: &[f64]) -> String {
     format!(
-        "grinding-contact {} wheel model {FORMAT}; build {}; {}; seed {seed}; inputs {:016x}; {reach:?}",
+        "grinding-contact {} wheel model {FORMAT}; build {}; {}; inputs {:032x}",
         env!("CARGO_PKG_VERSION"),
         env!("GC_SOURCE_HASH"),
         vector_extensions(),
-        inputs_hash(body, window),
+        inputs_hash(body, window, centrifugal),
     )
 }
 
@@ -381,7 +366,7 @@ mod tests {
     }
 
     #[test]
-    fn the_key_follows_what_reaches_a_build_and_not_the_rest() {
+    fn the_key_follows_every_bit_of_the_inputs() {
         let body = Body {
             positions: (0..3).map(|i| Vector3::new(0.0, 0.0, i as f64 * 1e-3)).collect(),
             radii: vec![0.5e-3; 3],
@@ -401,32 +386,33 @@ mod tests {
             depth: 1e-6,
             sharpness: 5e-6,
         };
-        let base = ModelParameters::default();
-        let k = key(&base, 3, &body, &[&grit]);
-        assert_ne!(key(&base, 4, &body, &[&grit]), k, "the seed");
-        let mut p = base.clone();
-        p.dressing.feed *= 1.0 + f64::EPSILON;
-        assert_ne!(key(&p, 3, &body, &[&grit]), k, "a dressing parameter, by one ulp");
-        let mut p = base.clone();
-        p.process.cutting_speed += 1.0;
-        assert_ne!(key(&p, 3, &body, &[&grit]), k, "the cutting speed (the spun state)");
+        let spin: Vec<f64> = (0..18).map(|k| 1e-3 * k as f64).collect();
+        let k = key(&body, &[&grit], &spin);
+        assert_eq!(key(&body.clone(), &[&grit.clone()], &spin.clone()), k, "the same inputs");
+        let ulp = 1.0 + f64::EPSILON;
         let mut other = body.clone();
-        other.beams[1].radius *= 1.0 + f64::EPSILON;
-        assert_ne!(key(&base, 3, &other, &[&grit]), k, "a beam of the body, by one ulp");
+        other.beams[1].radius *= ulp;
+        assert_ne!(key(&other, &[&grit], &spin), k, "a beam's radius, by one ulp");
+        let mut other = body.clone();
+        other.masses[2] *= ulp;
+        assert_ne!(key(&other, &[&grit], &spin), k, "a mass");
+        let mut other = body.clone();
+        other.clamped[1] = true;
+        assert_ne!(key(&other, &[&grit], &spin), k, "a clamp");
+        let mut other = body.clone();
+        other.material.poisson_ratio *= ulp;
+        assert_ne!(key(&other, &[&grit], &spin), k, "the beam material");
         let moved = Grit { peak_offset: Vector3::new(0.0, 0.6e-3, 1e-9), ..grit };
-        assert_ne!(key(&base, 3, &body, &[&moved]), k, "a window grit's peak");
-        let mut p = base.clone();
-        p.ensemble.wheels += 5;
-        p.packing.cache = "/elsewhere".into();
-        p.solver.tolerance *= 2.0;
-        p.baseline.roughness_factor *= 2.0;
-        // Wheel 3 of an ensemble from seed 1 is wheel 0 of one from seed 3.
-        p.packing.seed += 2;
-        assert_eq!(
-            key(&p, 3, &body, &[&grit]),
-            k,
-            "the ensemble size and first seed, the cache location, the solver and the baselines do not reach a wheel"
+        assert_ne!(key(&body, &[&moved], &spin), k, "a window grit's peak");
+        let other_element = Grit { element: 1, ..grit };
+        assert_ne!(
+            key(&body, &[&grit, &other_element], &spin),
+            key(&body, &[&other_element, &grit], &spin),
+            "the window's order"
         );
+        let mut faster = spin.clone();
+        faster[7] *= ulp;
+        assert_ne!(key(&body, &[&grit], &faster), k, "the centrifugal load (the cutting speed)");
     }
 
     #[test]

@@ -150,12 +150,12 @@ impl WheelModel {
         }
 
         // The cache gives the products that the factorisation would give, bit for bit, or nothing.
+        let window_grits: Vec<&dressing::Grit> = window.iter().map(|&g| &dressing.grits[g]).collect();
         let cache = match factors {
             Factors::Compute => None,
             Factors::Cached => match CacheLocation::resolve(&parameters.packing.cache)? {
                 CacheLocation::Directory(d) => {
-                    let grits: Vec<&dressing::Grit> = window.iter().map(|&g| &dressing.grits[g]).collect();
-                    Some((d, model_cache::key(parameters, seed, &body, &grits)))
+                    Some((d, model_cache::key(&body, &window_grits, &centrifugal)))
                 }
                 CacheLocation::Off => None,
             },
@@ -170,17 +170,7 @@ impl WheelModel {
                 (products, None)
             }
             None => {
-                let start = Instant::now();
-                let solver = StaticSolver::with_window(&body, &window_elements(&dressing.grits, &window))?;
-                times.factor_s = start.elapsed().as_secs_f64();
-                let start = Instant::now();
-                let spin = solver.solve(&centrifugal)?;
-                times.spin_s = start.elapsed().as_secs_f64();
-                let start = Instant::now();
-                let columns = window_columns(&solver, &dressing.grits, &window)?;
-                times.window_s = start.elapsed().as_secs_f64();
-                let products =
-                    model_cache::FactorProducts { statistics: *solver.statistics(), spin, columns };
+                let (products, solver) = factor_products(&body, &window_grits, &centrifugal, &mut times)?;
                 if let Some((dir, key)) = &cache {
                     // A cache that cannot be written costs the next build its factorisation again.
                     let _ = model_cache::store(dir, key, &products);
@@ -408,7 +398,9 @@ impl WheelModel {
             None => {
                 let solver = std::sync::Arc::new(StaticSolver::with_window(
                     &self.body,
-                    &window_elements(&self.dressing.grits, &self.window),
+                    &window_elements(
+                        &self.window.iter().map(|&g| &self.dressing.grits[g]).collect::<Vec<_>>(),
+                    ),
                 )?);
                 self.solver = Some(solver.clone());
                 solver
@@ -444,10 +436,10 @@ impl WheelModel {
 /// the window compliance of the factor (one dense triangular solve for all of them).
 /// The window grits' elements, each once, in window order: they go last in the factor, so
 /// that their compliance comes from its trailing block (static_solver module docs).
-fn window_elements(grits: &[dressing::Grit], window: &[usize]) -> Vec<usize> {
+fn window_elements(window: &[&dressing::Grit]) -> Vec<usize> {
     let mut elements: Vec<usize> = Vec::with_capacity(window.len());
-    for &g in window {
-        let element = grits[g].element as usize;
+    for grit in window {
+        let element = grit.element as usize;
         if !elements.contains(&element) {
             elements.push(element);
         }
@@ -455,13 +447,31 @@ fn window_elements(grits: &[dressing::Grit], window: &[usize]) -> Vec<usize> {
     elements
 }
 
-fn window_columns(
-    solver: &StaticSolver,
-    grits: &[dressing::Grit],
-    window: &[usize],
-) -> Result<Vec<GritColumn>> {
+/// What the factorisation gives for `body`, its `window` grits (in window order) and the
+/// `centrifugal` load (6 per element): the spun state, the window grits' compliance columns
+/// and the factor's figures, with the factor itself. A function of these three alone, which
+/// is what the cache of built wheels keys (`model_cache::key`).
+fn factor_products(
+    body: &Body,
+    window: &[&dressing::Grit],
+    centrifugal: &[f64],
+    times: &mut BuildTimes,
+) -> Result<(model_cache::FactorProducts, StaticSolver)> {
+    let start = Instant::now();
+    let solver = StaticSolver::with_window(body, &window_elements(window))?;
+    times.factor_s = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    let spin = solver.solve(centrifugal)?;
+    times.spin_s = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    let columns = window_columns(&solver, window)?;
+    times.window_s = start.elapsed().as_secs_f64();
+    Ok((model_cache::FactorProducts { statistics: *solver.statistics(), spin, columns }, solver))
+}
+
+fn window_columns(solver: &StaticSolver, window: &[&dressing::Grit]) -> Result<Vec<GritColumn>> {
     let points: Vec<(usize, Vector3<f64>)> =
-        window.iter().map(|&g| (grits[g].element as usize, grits[g].peak_offset)).collect();
+        window.iter().map(|grit| (grit.element as usize, grit.peak_offset)).collect();
     let c = solver.window_compliance(&points)?;
     let response = |j: usize, direction: usize| -> Vec<Vector3<f64>> {
         (0..window.len())
