@@ -61,7 +61,20 @@ fn main() {
             feed(b"rustc -vV failed");
         }
     }
-    for name in ["TARGET", "PROFILE", "OPT_LEVEL", "CARGO_CFG_TARGET_FEATURE", "CARGO_ENCODED_RUSTFLAGS"] {
+    // The last five: matrixmultiply's compile-time block sizes (the window compliance's G^T G).
+    let settings = [
+        "TARGET",
+        "PROFILE",
+        "OPT_LEVEL",
+        "CARGO_CFG_TARGET_FEATURE",
+        "CARGO_ENCODED_RUSTFLAGS",
+        "MATMUL_DGEMM_MC",
+        "MATMUL_DGEMM_NC",
+        "MATMUL_DGEMM_KC",
+        "MATMUL_NUM_THREADS",
+        "MATMUL_KC",
+    ];
+    for name in settings {
         feed(name.as_bytes());
         feed(&[0]);
         feed(std::env::var(name).unwrap_or_default().as_bytes());
@@ -71,7 +84,7 @@ fn main() {
     println!("cargo:rerun-if-changed=src");
     println!("cargo:rerun-if-changed=data");
     println!("cargo:rerun-if-changed=Cargo.lock");
-    for name in ["RUSTFLAGS", "CARGO_ENCODED_RUSTFLAGS", "RUSTC"] {
+    for name in ["RUSTFLAGS", "CARGO_ENCODED_RUSTFLAGS", "RUSTC"].into_iter().chain(settings) {
         println!("cargo:rerun-if-env-changed={name}");
     }
     for path in list.iter().filter(|p| p.ends_with("Cargo.toml")) {

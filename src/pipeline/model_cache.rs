@@ -69,7 +69,8 @@ pub(crate) struct FactorProducts {
 }
 
 /// The processor's vector extensions that the factorisation's kernels may use: those that
-/// pulp's x86-v3 (AVX2) and x86-v4 (AVX-512) paths test for.
+/// pulp's x86-v3 (AVX2) and x86-v4 (AVX-512) paths test for, and AVX, which
+/// matrixmultiply's kernel choice (the window compliance's G^T G) also tests.
 fn vector_extensions() -> String {
     #[cfg(target_arch = "x86_64")]
     {
@@ -79,7 +80,7 @@ fn vector_extensions() -> String {
             };
         }
         let found: Vec<&str> = detected!(
-            "sse4.2", "popcnt", "lzcnt", "bmi1", "bmi2", "fma", "f16c", "avx2", "avx512f", "avx512bw",
+            "sse4.2", "popcnt", "lzcnt", "bmi1", "bmi2", "avx", "fma", "f16c", "avx2", "avx512f", "avx512bw",
             "avx512cd", "avx512dq", "avx512vl"
         )
         .into_iter()
@@ -102,7 +103,16 @@ fn inputs_hash(body: &Body, window: &[&Grit], centrifugal: &[f64]) -> u128 {
     let mut h = Fnv1a128::default();
     let float = |h: &mut Fnv1a128, x: f64| h.feed(&x.to_le_bytes());
     // The counts first, so that no two inputs' sequences run together alike.
-    for n in [positions.len(), beams.len(), window.len(), centrifugal.len()] {
+    for n in [
+        positions.len(),
+        radii.len(),
+        masses.len(),
+        inertias.len(),
+        clamped.len(),
+        beams.len(),
+        window.len(),
+        centrifugal.len(),
+    ] {
         h.feed(&(n as u64).to_le_bytes());
     }
     for p in positions {
@@ -390,20 +400,38 @@ mod tests {
         let k = key(&body, &[&grit], &spin);
         assert_eq!(key(&body.clone(), &[&grit.clone()], &spin.clone()), k, "the same inputs");
         let ulp = 1.0 + f64::EPSILON;
-        let mut other = body.clone();
-        other.beams[1].radius *= ulp;
-        assert_ne!(key(&other, &[&grit], &spin), k, "a beam's radius, by one ulp");
-        let mut other = body.clone();
-        other.masses[2] *= ulp;
-        assert_ne!(key(&other, &[&grit], &spin), k, "a mass");
-        let mut other = body.clone();
-        other.clamped[1] = true;
-        assert_ne!(key(&other, &[&grit], &spin), k, "a clamp");
-        let mut other = body.clone();
-        other.material.poisson_ratio *= ulp;
-        assert_ne!(key(&other, &[&grit], &spin), k, "the beam material");
-        let moved = Grit { peak_offset: Vector3::new(0.0, 0.6e-3, 1e-9), ..grit };
-        assert_ne!(key(&body, &[&moved], &spin), k, "a window grit's peak");
+        // Every input the hash takes, changed alone (floats by one ulp).
+        type Change<T> = (&'static str, fn(&mut T));
+        let bodies: Vec<Change<Body>> = vec![
+            ("a position", |b| b.positions[1].x += 1e-19),
+            ("a radius", |b| b.radii[0] *= 1.0 + f64::EPSILON),
+            ("a mass", |b| b.masses[2] *= 1.0 + f64::EPSILON),
+            ("an inertia", |b| b.inertias[1] *= 1.0 + f64::EPSILON),
+            ("a beam's first element", |b| b.beams[0].a = 2),
+            ("a beam's second element", |b| b.beams[1].b = 0),
+            ("a beam's length", |b| b.beams[0].length *= 1.0 + f64::EPSILON),
+            ("a beam's radius", |b| b.beams[1].radius *= 1.0 + f64::EPSILON),
+            ("a clamp", |b| b.clamped[1] = true),
+            ("E_mu", |b| b.material.young_modulus *= 1.0 + f64::EPSILON),
+            ("nu_mu", |b| b.material.poisson_ratio *= 1.0 + f64::EPSILON),
+        ];
+        for (what, change) in bodies {
+            let mut other = body.clone();
+            change(&mut other);
+            assert_ne!(key(&other, &[&grit], &spin), k, "{what}");
+        }
+        let grits: Vec<Change<Grit>> = vec![
+            ("a grit's element", |g| g.element = 1),
+            ("a grit's peak", |g| g.peak.z *= 1.0 + f64::EPSILON),
+            ("a grit's peak offset", |g| g.peak_offset.y *= 1.0 + f64::EPSILON),
+            ("a grit's depth", |g| g.depth *= 1.0 + f64::EPSILON),
+            ("a grit's sharpness", |g| g.sharpness *= 1.0 + f64::EPSILON),
+        ];
+        for (what, change) in grits {
+            let mut other = grit;
+            change(&mut other);
+            assert_ne!(key(&body, &[&other], &spin), k, "{what}");
+        }
         let other_element = Grit { element: 1, ..grit };
         assert_ne!(
             key(&body, &[&grit, &other_element], &spin),

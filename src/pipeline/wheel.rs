@@ -77,7 +77,9 @@ pub struct WheelModel {
     /// needs only the window's columns; a whole displacement field needs the factor (it is
     /// then factored again).
     solver: Option<std::sync::Arc<StaticSolver>>,
-    /// Figures of the factorisation made at the build.
+    /// Figures of the factorisation made at the build; for a wheel read from the cache of
+    /// built wheels, those of the build that wrote the entry (its sizes are this wheel's, its
+    /// seconds that build's).
     statistics: crate::solvers::FactorStatistics,
     /// The compliance column of every window grit (from the factor's trailing block).
     columns: Vec<GritColumn>,
@@ -431,9 +433,6 @@ impl WheelModel {
     }
 }
 
-/// The compliance columns of the window grits: for grit j, the displacement of every window
-/// peak under a unit normal force (-y) and under a unit tangential force (-z) at peak j, from
-/// the window compliance of the factor (one dense triangular solve for all of them).
 /// The window grits' elements, each once, in window order: they go last in the factor, so
 /// that their compliance comes from its trailing block (static_solver module docs).
 fn window_elements(window: &[&dressing::Grit]) -> Vec<usize> {
@@ -469,6 +468,9 @@ fn factor_products(
     Ok((model_cache::FactorProducts { statistics: *solver.statistics(), spin, columns }, solver))
 }
 
+/// The compliance columns of the window grits: for grit j, the displacement of every window
+/// peak under a unit normal force (-y) and under a unit tangential force (-z) at peak j, from
+/// the window compliance of the factor (one dense triangular solve for all of them).
 fn window_columns(solver: &StaticSolver, window: &[&dressing::Grit]) -> Result<Vec<GritColumn>> {
     let points: Vec<(usize, Vector3<f64>)> =
         window.iter().map(|grit| (grit.element as usize, grit.peak_offset)).collect();
