@@ -75,27 +75,51 @@ impl CacheLocation {
 
 /// FNV-1a, 64 bits.
 pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h = Fnv1a64::default();
-    h.feed(bytes);
-    h.0
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
 }
 
-/// FNV-1a, 64 bits, fed piece by piece.
-pub(crate) struct Fnv1a64(pub(crate) u64);
-
-impl Default for Fnv1a64 {
-    fn default() -> Self {
-        Self(0xcbf2_9ce4_8422_2325)
-    }
+/// The start of an entry's bytes: `magic`, `format` (u32), the key's length (u32) and the
+/// key; the entry's data follows, then [`seal_entry`].
+pub(crate) fn begin_entry(magic: &[u8; 8], format: u32, key: &str, capacity: usize) -> Vec<u8> {
+    let mut out = Vec::with_capacity(16 + key.len() + capacity + 8);
+    out.extend_from_slice(magic);
+    out.extend_from_slice(&format.to_le_bytes());
+    out.extend_from_slice(&(key.len() as u32).to_le_bytes());
+    out.extend_from_slice(key.as_bytes());
+    out
 }
 
-impl Fnv1a64 {
-    pub(crate) fn feed(&mut self, bytes: &[u8]) {
-        for b in bytes {
-            self.0 ^= u64::from(*b);
-            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
-        }
+/// Appends the FNV-1a 64 checksum of everything before it: the entry is complete.
+pub(crate) fn seal_entry(mut out: Vec<u8>) -> Vec<u8> {
+    let sum = fnv1a64(&out);
+    out.extend_from_slice(&sum.to_le_bytes());
+    out
+}
+
+/// A reader of the data of an entry made by [`begin_entry`] and [`seal_entry`], if its
+/// checksum, magic, format and key are those given; the checksum is not part of the data.
+pub(crate) fn open_entry<'a>(bytes: &'a [u8], magic: &[u8; 8], format: u32, key: &str) -> Option<Reader<'a>> {
+    if bytes.len() < 8 + 8 {
+        return None;
     }
+    let (body, sum) = bytes.split_at(bytes.len() - 8);
+    if fnv1a64(body) != u64::from_le_bytes(sum.try_into().ok()?) {
+        return None;
+    }
+    let mut r = Reader::new(body);
+    if r.take(8)? != magic || r.u32()? != format {
+        return None;
+    }
+    let key_length = r.u32()? as usize;
+    if r.take(key_length)? != key.as_bytes() {
+        return None;
+    }
+    Some(r)
 }
 
 /// FNV-1a, 128 bits, fed piece by piece: the hash that names the inputs of a built wheel in
@@ -141,6 +165,10 @@ impl<'a> Reader<'a> {
     }
     pub(crate) fn f64(&mut self) -> Option<f64> {
         Some(f64::from_le_bytes(self.take(8)?.try_into().ok()?))
+    }
+    /// Bytes of the data in all (read or not).
+    pub(crate) fn len(&self) -> usize {
+        self.bytes.len()
     }
     /// Whether every byte has been read.
     pub(crate) fn at_end(&self) -> bool {

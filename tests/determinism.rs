@@ -181,8 +181,10 @@ fn a_wheel_from_the_cache_of_built_wheels_is_the_built_wheel() {
     parameters.ensemble.wheels = 2;
     parameters.packing.seed = 7;
     let cache = FreshCache::new("models");
-    let build = |setting: &str| {
-        let mut p = parameters.clone();
+    // An ensemble of `p` through the cache `setting`, with each wheel's (packing from the
+    // cache, built wheel from the cache), sorted.
+    let build_with = |p: &grinding_contact::parameters::ModelParameters, setting: &str| {
+        let mut p = p.clone();
         p.packing.cache = setting.to_string();
         let reports = Mutex::new(Vec::new());
         let model = ContactModel::build_with_progress(&p, &|w: &WheelBuilt| {
@@ -193,6 +195,8 @@ fn a_wheel_from_the_cache_of_built_wheels_is_the_built_wheel() {
         reports.sort();
         (model, reports)
     };
+    let build = |setting: &str| build_with(&parameters, setting);
+    let models_served = |reports: &[(bool, bool)]| reports.iter().map(|r| r.1).collect::<Vec<_>>();
     let (mut cold, cold_reports) = build(&cache.setting());
     let (mut warm, warm_reports) = build(&cache.setting());
     assert_eq!(cold_reports, [(false, false); 2]);
@@ -232,14 +236,8 @@ fn a_wheel_from_the_cache_of_built_wheels_is_the_built_wheel() {
     assert_eq!(rebuilt.solve(&loads).unwrap(), outputs);
     // Another dressing is another wheel: not served from these entries.
     let mut other = parameters.clone();
-    other.packing.cache = cache.setting();
     other.dressing.feed *= 1.5;
-    let reports = Mutex::new(Vec::new());
-    ContactModel::build_with_progress(&other, &|w: &WheelBuilt| {
-        reports.lock().unwrap().push(w.model_from_cache)
-    })
-    .unwrap();
-    assert_eq!(reports.into_inner().unwrap(), [false; 2]);
+    assert_eq!(models_served(&build_with(&other, &cache.setting()).1), [false; 2]);
     let (mut off, off_reports) = build("off");
     assert_eq!(off_reports, [(false, false); 2]);
     assert_eq!(off.solve(&loads).unwrap(), outputs);
@@ -249,14 +247,8 @@ fn a_wheel_from_the_cache_of_built_wheels_is_the_built_wheel() {
     law.contact.yield_stress = Some(1.3e9);
     law.process.work_speed *= 1.5;
     let served = |setting: &str| {
-        let mut p = law.clone();
-        p.packing.cache = setting.to_string();
-        let reports = Mutex::new(Vec::new());
-        let mut model = ContactModel::build_with_progress(&p, &|w: &WheelBuilt| {
-            reports.lock().unwrap().push(w.model_from_cache)
-        })
-        .unwrap();
-        (model.solve(&loads).unwrap(), reports.into_inner().unwrap())
+        let (mut model, reports) = build_with(&law, setting);
+        (model.solve(&loads).unwrap(), models_served(&reports))
     };
     let (with_cache, reports) = served(&cache.setting());
     assert_eq!(reports, [true; 2]);

@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 
 use super::{Packing, SinteringRequest};
-use crate::cache::{fnv1a64, read_entry, write_atomically, Reader};
+use crate::cache::{begin_entry, fnv1a64, open_entry, read_entry, seal_entry, write_atomically};
 use crate::geometry::WheelSegment;
 
 /// Version of the packing algorithm: bump it whenever a change to `packing` (sintering,
@@ -66,11 +66,8 @@ pub(crate) fn entry_path(directory: &Path, key: &str) -> PathBuf {
 
 /// The bytes of an entry.
 pub(crate) fn encode(key: &str, packing: &Packing) -> Vec<u8> {
-    let mut out = Vec::with_capacity(64 + key.len() + packing.positions.len() * 32 + packing.bonds.len() * 8);
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&FORMAT.to_le_bytes());
-    out.extend_from_slice(&(key.len() as u32).to_le_bytes());
-    out.extend_from_slice(key.as_bytes());
+    let mut out =
+        begin_entry(MAGIC, FORMAT, key, 32 + packing.positions.len() * 32 + packing.bonds.len() * 8);
     out.extend_from_slice(&(packing.positions.len() as u64).to_le_bytes());
     for p in &packing.positions {
         for c in [p.x, p.y, p.z] {
@@ -87,32 +84,16 @@ pub(crate) fn encode(key: &str, packing: &Packing) -> Vec<u8> {
     }
     out.extend_from_slice(&packing.dense_volume_fraction.to_le_bytes());
     out.extend_from_slice(&packing.shrink_factor.to_le_bytes());
-    let sum = fnv1a64(&out);
-    out.extend_from_slice(&sum.to_le_bytes());
-    out
+    seal_entry(out)
 }
 
 /// The packing of an entry's bytes, if they are a whole, uncorrupted entry of this format
 /// for exactly `key`.
 pub fn decode(bytes: &[u8], key: &str) -> Option<Packing> {
-    if bytes.len() < 8 + 8 {
-        return None;
-    }
-    let (body, sum) = bytes.split_at(bytes.len() - 8);
-    if fnv1a64(body) != u64::from_le_bytes(sum.try_into().ok()?) {
-        return None;
-    }
-    let mut r = Reader::new(body);
-    if r.take(8)? != MAGIC || r.u32()? != FORMAT {
-        return None;
-    }
-    let key_length = r.u32()? as usize;
-    if r.take(key_length)? != key.as_bytes() {
-        return None;
-    }
+    let mut r = open_entry(bytes, MAGIC, FORMAT, key)?;
     let n = usize::try_from(r.u64()?).ok()?;
     // Bound the counts by the bytes there are before allocating.
-    if n.checked_mul(32)? > body.len() {
+    if n.checked_mul(32)? > r.len() {
         return None;
     }
     let mut positions = Vec::with_capacity(n);
@@ -124,7 +105,7 @@ pub fn decode(bytes: &[u8], key: &str) -> Option<Packing> {
         radii.push(r.f64()?);
     }
     let m = usize::try_from(r.u64()?).ok()?;
-    if m.checked_mul(8)? > body.len() {
+    if m.checked_mul(8)? > r.len() {
         return None;
     }
     let mut bonds = Vec::with_capacity(m);

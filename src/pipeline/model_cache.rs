@@ -40,7 +40,10 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 
 use crate::body::{Beam, BeamMaterial, Body};
-use crate::cache::{fnv1a64, read_entry, remove_stale_temporaries, write_atomically, Fnv1a128, Reader};
+use crate::cache::{
+    begin_entry, fnv1a64, open_entry, read_entry, remove_stale_temporaries, seal_entry, write_atomically,
+    Fnv1a128,
+};
 use crate::contact::equilibrium::GritColumn;
 use crate::dressing::Grit;
 use crate::solvers::{FactorStatistics, Ordering};
@@ -53,8 +56,8 @@ const MAGIC: &[u8; 8] = b"GCMODEL\0";
 /// File extension of an entry.
 const EXTENSION: &str = "gcmodel";
 
-/// Largest total size of the entries of one cache directory [bytes] (about 1,000 wheels of
-/// A46I8V, 1.6 MB each).
+/// Largest total size of the entries of one cache directory [bytes] (about 2,000 wheels of
+/// A46I8V at about 1 MB each, or 1,000 of A60K7V at about 2 MB).
 pub(crate) const MODEL_CACHE_LIMIT: u64 = 2 << 30;
 
 /// What a wheel's factorisation gives that its balanced states need.
@@ -174,11 +177,7 @@ fn ordering_code(ordering: Ordering) -> u32 {
 /// The bytes of an entry.
 pub(crate) fn encode(key: &str, products: &FactorProducts) -> Vec<u8> {
     let m = products.columns.len();
-    let mut out = Vec::with_capacity(128 + key.len() + 8 * products.spin.len() + 48 * m * m);
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&FORMAT.to_le_bytes());
-    out.extend_from_slice(&(key.len() as u32).to_le_bytes());
-    out.extend_from_slice(key.as_bytes());
+    let mut out = begin_entry(MAGIC, FORMAT, key, 80 + 8 * products.spin.len() + 48 * m * m);
     let s = &products.statistics;
     for n in [s.free_dofs, s.matrix_nonzeros, s.factor_nonzeros, s.factor_bytes] {
         out.extend_from_slice(&(n as u64).to_le_bytes());
@@ -199,29 +198,13 @@ pub(crate) fn encode(key: &str, products: &FactorProducts) -> Vec<u8> {
             }
         }
     }
-    let sum = fnv1a64(&out);
-    out.extend_from_slice(&sum.to_le_bytes());
-    out
+    seal_entry(out)
 }
 
 /// The products of an entry's bytes, if they are a whole, uncorrupted entry of this format
 /// for exactly `key`, with `dofs` entries of the spun state and `window` columns.
 pub(crate) fn decode(bytes: &[u8], key: &str, dofs: usize, window: usize) -> Option<FactorProducts> {
-    if bytes.len() < 8 + 8 {
-        return None;
-    }
-    let (body, sum) = bytes.split_at(bytes.len() - 8);
-    if fnv1a64(body) != u64::from_le_bytes(sum.try_into().ok()?) {
-        return None;
-    }
-    let mut r = Reader::new(body);
-    if r.take(8)? != MAGIC || r.u32()? != FORMAT {
-        return None;
-    }
-    let key_length = r.u32()? as usize;
-    if r.take(key_length)? != key.as_bytes() {
-        return None;
-    }
+    let mut r = open_entry(bytes, MAGIC, FORMAT, key)?;
     let mut count = || r.u64().and_then(|x| usize::try_from(x).ok());
     let (free_dofs, matrix_nonzeros, factor_nonzeros, factor_bytes) =
         (count()?, count()?, count()?, count()?);
