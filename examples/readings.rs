@@ -9,8 +9,11 @@ use rayon::prelude::*;
 
 fn main() {
     let wheels: u64 = std::env::args().nth(1).map(|s| s.parse().unwrap()).unwrap_or(4);
-    let cases: Vec<_> =
-        validation::validation_cases().unwrap().into_iter().filter(|c| c.experiment.is_some()).collect();
+    let cases: Vec<_> = validation::validation_cases()
+        .unwrap()
+        .into_iter()
+        .filter(|c| c.experiment.contact_length.is_some())
+        .collect();
     let variants = ["adopted", "rigid wheel", "A-B band from tip", "Eq. 2 as printed"];
     let mut table = vec![vec![0.0; cases.len()]; variants.len()];
     let mut dmax = vec![vec![0.0; cases.len()]; variants.len()];
@@ -47,14 +50,14 @@ fn main() {
     println!(" {:>8} {:>8}", "mean|e|", "worst");
     print!("{:<22}", "experiment l_c mm");
     for c in &cases {
-        print!(" {:>12.2}", c.experiment.unwrap().contact_length * 1e3);
+        print!(" {:>12.2}", c.experiment.contact_length.unwrap() * 1e3);
     }
     println!();
     for (v, name) in variants.iter().enumerate() {
         print!("{:<22}", name);
         let mut errs = Vec::new();
         for (ci, c) in cases.iter().enumerate() {
-            let e = 100.0 * (table[v][ci] / c.experiment.unwrap().contact_length - 1.0);
+            let e = 100.0 * (table[v][ci] / c.experiment.contact_length.unwrap() - 1.0);
             errs.push(e.abs());
             print!(" {:>5.2} ({:+4.0}%)", table[v][ci] * 1e3, e);
         }

@@ -114,6 +114,12 @@ impl Error {
     pub fn out_of_range(field: &'static str, value: f64, allowed: impl Into<String>) -> Self {
         Error::OutOfRange { field, value: format!("{value}"), allowed: allowed.into() }
     }
+
+    /// A per-wheel default read before `ModelParameters::resolved` filled it: the caller's
+    /// mistake (the stages take resolved parameters).
+    pub(crate) fn unresolved(path: &str) -> Self {
+        Error::Usage(format!("ModelParameters.{path} is None: the stages take ModelParameters::resolved()"))
+    }
 }
 
 /// Checks that `value` is finite and within `[min, max]`; the error names `field`.

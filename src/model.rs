@@ -78,7 +78,11 @@ pub struct WheelBuilt {
 /// An ensemble of built wheels, ready to be loaded.
 #[derive(Debug, Clone)]
 pub struct ContactModel {
+    /// The parameters as given.
     parameters: ModelParameters,
+    /// The same, resolved (`ModelParameters::resolved`): what the wheels were built and are
+    /// solved with.
+    resolved: ModelParameters,
     wheels: Vec<WheelModel>,
 }
 
@@ -100,9 +104,10 @@ impl ContactModel {
     /// of built wheels (packings still go through theirs): what a benchmark of the build
     /// times. The same model, bit for bit.
     pub fn build_factoring(parameters: &ModelParameters) -> Result<Self> {
-        parameters.validate()?;
+        let given = parameters;
+        let parameters = &parameters.resolved()?;
         let seeds = ensemble_seeds(parameters);
-        Self::assemble(parameters, &seeds, &|_| {}, &|k| {
+        Self::assemble(given, parameters, &seeds, &|_| {}, &|k| {
             WheelModel::build_valid(parameters, seeds[k], Factors::Compute)
         })
     }
@@ -113,9 +118,10 @@ impl ContactModel {
         parameters: &ModelParameters,
         progress: &(dyn Fn(&WheelBuilt) + Sync),
     ) -> Result<Self> {
-        parameters.validate()?;
+        let given = parameters;
+        let parameters = &parameters.resolved()?;
         let seeds = ensemble_seeds(parameters);
-        Self::assemble(parameters, &seeds, progress, &|k| {
+        Self::assemble(given, parameters, &seeds, progress, &|k| {
             WheelModel::build_valid(parameters, seeds[k], Factors::Cached)
         })
     }
@@ -125,7 +131,7 @@ impl ContactModel {
     /// dressings, process or contact parameters share ([`ContactModel::from_packings`]).
     /// `progress` is told each seed as its packing is ready.
     pub fn pack(parameters: &ModelParameters, progress: &(dyn Fn(u64) + Sync)) -> Result<Vec<PackedWheel>> {
-        parameters.validate()?;
+        let parameters = &parameters.resolved()?;
         ensemble_seeds(parameters)
             .par_iter()
             .map(|&seed| {
@@ -144,7 +150,8 @@ impl ContactModel {
         packings: &[PackedWheel],
         progress: &(dyn Fn(&WheelBuilt) + Sync),
     ) -> Result<Self> {
-        parameters.validate()?;
+        let given = parameters;
+        let parameters = &parameters.resolved()?;
         let seeds = ensemble_seeds(parameters);
         let matches = packings.len() == seeds.len() && packings.iter().zip(&seeds).all(|(p, s)| p.seed == *s);
         if !matches {
@@ -155,13 +162,14 @@ impl ContactModel {
                 parameters.packing.seed
             )));
         }
-        Self::assemble(parameters, &seeds, progress, &|k| {
+        Self::assemble(given, parameters, &seeds, progress, &|k| {
             WheelModel::from_packing_valid(parameters, &packings[k], Factors::Cached)
         })
     }
 
     /// Builds wheel k of `seeds` with `build`, in parallel, and frees its factor.
     fn assemble(
+        given: &ModelParameters,
         parameters: &ModelParameters,
         seeds: &[u64],
         progress: &(dyn Fn(&WheelBuilt) + Sync),
@@ -187,12 +195,18 @@ impl ContactModel {
                 Ok(wheel)
             })
             .collect::<Result<Vec<_>>>()?;
-        Ok(Self { parameters: parameters.clone(), wheels })
+        Ok(Self { parameters: given.clone(), resolved: parameters.clone(), wheels })
     }
 
     /// The parameters the model was built from.
     pub fn parameters(&self) -> &ModelParameters {
         &self.parameters
+    }
+
+    /// The parameters the wheels were built from and are solved with: [`Self::parameters`]
+    /// with the per-wheel defaults of the designation filled in (`ModelParameters::resolved`).
+    pub fn resolved_parameters(&self) -> &ModelParameters {
+        &self.resolved
     }
 
     /// The wheels of the ensemble.
@@ -202,13 +216,13 @@ impl ContactModel {
 
     /// The balanced state of every wheel for `loads`, in wheel order.
     pub fn solve_wheels(&mut self, loads: &Loads) -> Result<Vec<WheelResult>> {
-        let case = loads.resolve(&self.parameters.process)?;
+        let case = loads.resolve(&self.resolved.process)?;
         self.solve_case(&case)
     }
 
     /// The balanced state of every wheel for `case` (resolved from the model's parameters).
     fn solve_case(&mut self, case: &LoadCase) -> Result<Vec<WheelResult>> {
-        let parameters = &self.parameters;
+        let parameters = &self.resolved;
         self.wheels
             .par_iter_mut()
             .map(|wheel| match parameters.solver.kind {
@@ -222,9 +236,9 @@ impl ContactModel {
     /// whatever was solved before, the same loads give the same outputs, bit for bit.
     pub fn solve(&mut self, loads: &Loads) -> Result<ContactOutputs> {
         // The parameters passed validation at the build; a_e and mu are derived here, once.
-        let case = loads.resolve(&self.parameters.process)?;
+        let case = loads.resolve(&self.resolved.process)?;
         let results = self.solve_case(&case)?;
-        ensemble_outputs(&self.parameters, &case, &results)
+        ensemble_outputs(&self.resolved, &case, &results)
     }
 }
 

@@ -2,8 +2,9 @@
 //!
 //! Each field's doc comment gives its meaning, its unit (SI) and its default, and the paper's
 //! equation or table it comes from. The defaults describe the validation case A46I8V-M-10
-//! (paper Table 1 and Table 3); the FMU's start values and the CLI's defaults are read from
-//! here, never written again.
+//! (paper Table 1 and Table 3); the per-wheel ones (density, d_b, L, rho_s) are `None` and
+//! follow the designation and the dressing (`ModelParameters::resolved`). The FMU's start
+//! values and the CLI's defaults are read from here, never written again.
 
 use serde::{Deserialize, Serialize};
 
@@ -43,8 +44,9 @@ pub struct WheelParameters {
     pub young_modulus: Option<f64>,
     /// Poisson's ratio nu_s of the wheel [-]. Default 0.2 (paper Table 1).
     pub poisson_ratio: f64,
-    /// Bulk density of the wheel [kg/m^3]; `None` estimates it from V_g (see
-    /// `wheel::properties`). Default 1854 (A46I8V, paper Table 1).
+    /// Bulk density of the wheel [kg/m^3]; `None` follows the designation: paper Table 1's
+    /// for its wheels, else estimated from V_g (see `wheel::properties`). Default `None`
+    /// (1854 for A46I8V).
     pub density: Option<f64>,
     /// Half-range mu_g of the uniform grain-size distribution [m]; `None` takes Eq. 7 with the
     /// neighbouring FEPA grits. Default `None`.
@@ -57,7 +59,7 @@ impl Default for WheelParameters {
             designation: "A46I8V".to_string(),
             young_modulus: None,
             poisson_ratio: 0.2,
-            density: Some(1854.0),
+            density: None,
             grain_size_half_range: None,
         }
     }
@@ -154,12 +156,14 @@ pub struct DressingParameters {
     pub tip_radius: f64,
     /// Dresser width b_d [m]. Default 0.8e-3 (paper Table 1).
     pub width: f64,
-    /// Mean grain dimension d_b removed by bond fracture (Malkin, Eq. 3) [m]; `None` with
-    /// `measured_grain_density` derives it from Eq. 3; both `None` releases no grain.
-    /// Default 243e-6 (A46I8V medium, paper Table 1).
+    /// Mean grain dimension d_b removed by bond fracture (Malkin, Eq. 3) [m]; `None` derives
+    /// it from `measured_grain_density` by Eq. 3, or, without one, follows the designation and
+    /// the dressing (`validation::designation_defaults`, docs/MODEL.md section 5). Default
+    /// `None` (243e-6 for A46I8V medium).
     pub bond_fracture_depth: Option<f64>,
-    /// Measured dynamic grain density G_dyn [1/m^2], used through Eq. 3 only when
-    /// `bond_fracture_depth` is `None`. Default `None`.
+    /// Measured dynamic grain density G_dyn [1/m^2] of the dressed wheel, from which Eq. 3
+    /// gives d_b when `bond_fracture_depth` is `None`: the paper's way in (Section 2.2).
+    /// Default `None`.
     pub measured_grain_density: Option<f64>,
     /// Keep the helix shift f_d phi / (2 pi) of the dresser path at the angular position phi
     /// of a grain (the paper ignores it). Default true.
@@ -176,7 +180,7 @@ impl Default for DressingParameters {
             overlap: None,
             tip_radius: 4.06e-3,
             width: 0.8e-3,
-            bond_fracture_depth: Some(243e-6),
+            bond_fracture_depth: None,
             measured_grain_density: None,
             helix_shift: true,
             fracture_rule: FractureAmplitudeRule::OverlapDivides,
@@ -199,11 +203,11 @@ pub struct ProcessParameters {
     /// Maximum uncut chip thickness h_cu,MAX [m]; `None` computes Eq. 18 from
     /// `grit_spacing` and a_e, so that it follows the load. Default `None`.
     pub max_uncut_chip_thickness: Option<f64>,
-    /// Mean distance L between surface grits along the cutting direction [m], for Eq. 18.
-    /// Default 2.1431644099240625e-3: the L with which Eq. 18 gives paper Table 1's h_cu,MAX
-    /// of A46I8V medium dressing (0.39 and 0.58 um at a = 10 and 20 um), mean of the two
-    /// (`validation::grit_spacing_for_case`).
-    pub grit_spacing: f64,
+    /// Mean distance L between surface grits along the cutting direction [m], for Eq. 18;
+    /// `None` follows the designation and the dressing (`validation::designation_defaults`):
+    /// for A46I8V medium 2.1431644099240625e-3, the L with which Eq. 18 gives paper Table 1's
+    /// h_cu,MAX (0.39 and 0.58 um at a = 10 and 20 um), mean of the two. Default `None`.
+    pub grit_spacing: Option<f64>,
 }
 
 impl Default for ProcessParameters {
@@ -214,7 +218,7 @@ impl Default for ProcessParameters {
             machine_stiffness: 2.2e9,
             use_machine_stiffness: true,
             max_uncut_chip_thickness: None,
-            grit_spacing: 2.1431644099240625e-3,
+            grit_spacing: None,
         }
     }
 }
@@ -254,8 +258,10 @@ pub enum PeakDepthReading {
 /// The grit-workpiece contact law (Shaw's hardness analogy, Eqs. 19-22, 27).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ContactParameters {
-    /// Cutting-edge sharpness radius rho_s [m]. Default 29e-6 (A46I8V, paper Section 4.1).
-    pub sharpness_radius: f64,
+    /// Cutting-edge sharpness radius rho_s [m]; `None` follows the designation
+    /// (`validation::designation_defaults`: paper Table 1's for its wheels, 29 um for A46I8V).
+    /// Default `None`.
+    pub sharpness_radius: Option<f64>,
     /// Standard deviation of rho_s from grit to grit [m]; 0 gives every grit rho_s, as the
     /// paper. Default 0.
     pub sharpness_std: f64,
@@ -279,7 +285,7 @@ pub struct ContactParameters {
 impl Default for ContactParameters {
     fn default() -> Self {
         Self {
-            sharpness_radius: 29e-6,
+            sharpness_radius: None,
             sharpness_std: 0.0,
             yield_stress: Some(810e6),
             johnson_cook: JohnsonCookState::default(),

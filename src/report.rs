@@ -11,7 +11,7 @@ use crate::error::Result;
 
 use crate::model::{ContactModel, ContactOutputs};
 use crate::parameters::{Loads, ModelParameters};
-use crate::validation::{self, ValidationCase};
+use crate::validation::{self, BondFractureReading, ValidationCase};
 use crate::wheel::properties::WheelProperties;
 
 /// One row of the validation table, in the paper's units (the JSON of `grindcontact validate`).
@@ -39,6 +39,11 @@ pub struct CaseRow {
     pub n_contacts: f64,
     /// G_dyn [1/mm^2].
     pub g_dyn_per_mm2: f64,
+    /// d_b in use [um] (0: no grain released).
+    pub d_b_um: f64,
+    /// The static density that Eq. 3 with Eq. 4's G_o leaves for that d_b,
+    /// G_o (d_g - d_b) / d_g [1/mm^2].
+    pub g_eq3_per_mm2: f64,
     /// Largest grit deflection [um].
     pub deflection_max_um: f64,
     /// Mean grit force [N].
@@ -77,7 +82,7 @@ pub fn case_row(
     parameters: &ModelParameters,
     outputs: &ContactOutputs,
 ) -> Result<CaseRow> {
-    parameters.validate()?;
+    let parameters = &parameters.resolved()?;
     let properties = WheelProperties::from_parameters(&parameters.wheel)?;
     let e_star = contact_modulus(properties.young_modulus, properties.poisson_ratio, &parameters.baseline);
     let rowe_qi = rowe_qi_contact_length(
@@ -89,6 +94,11 @@ pub fn case_row(
     );
     let exp = case.experiment;
     let dem = case.paper_dem;
+    let d_g = properties.mean_grain_diameter;
+    let d_b = crate::dressing::bond_fracture_depth(&parameters.dressing, d_g, properties.volume_fraction)?
+        .unwrap_or(0.0);
+    let g_eq3 =
+        crate::dressing::theoretical_grain_density(properties.volume_fraction, d_g) * (1.0 - d_b / d_g);
     Ok(CaseRow {
         case: case.name.clone(),
         l_c_mm: outputs.contact_length * 1e3,
@@ -102,6 +112,8 @@ pub fn case_row(
         delta_max_um: outputs.peak_penetration * 1e6,
         n_contacts: outputs.contacts_mean,
         g_dyn_per_mm2: outputs.grain_density * 1e-6,
+        d_b_um: d_b * 1e6,
+        g_eq3_per_mm2: g_eq3 * 1e-6,
         deflection_max_um: outputs.deflection_max * 1e6,
         f_grit_mean_n: outputs.force_mean,
         f_grit_max_n: outputs.force_max,
@@ -110,9 +122,9 @@ pub fn case_row(
         residual: outputs.residual,
         converged: outputs.converged,
         rowe_qi_l_c_mm: rowe_qi * 1e3,
-        exp_l_c_mm: exp.map(|e| e.contact_length * 1e3),
-        error_percent: exp.map(|e| 100.0 * (outputs.contact_length / e.contact_length - 1.0)),
-        exp_g_dyn_per_mm2: exp.map(|e| e.grain_density * 1e-6),
+        exp_l_c_mm: exp.contact_length.map(|l| l * 1e3),
+        error_percent: exp.contact_length.map(|l| 100.0 * (outputs.contact_length / l - 1.0)),
+        exp_g_dyn_per_mm2: exp.grain_density.map(|g| g * 1e-6),
         paper_dem_l_c_mm: dem.map(|d| d.contact_length * 1e3),
         paper_dem_delta_max_um: dem.map(|d| d.peak_penetration * 1e6),
         paper_dem_n_contacts: dem.map(|d| d.contacts),
@@ -134,7 +146,16 @@ pub fn case_groups(cases: &[ValidationCase]) -> Vec<Vec<ValidationCase>> {
 
 /// Parameters and loads of a case with an ensemble of `wheels` (0 keeps the default).
 pub fn case_inputs(case: &ValidationCase, wheels: u32) -> Result<(ModelParameters, Loads)> {
-    let (mut parameters, loads) = validation::parameters_for_case(case)?;
+    case_inputs_with(case, wheels, BondFractureReading::ADOPTED)
+}
+
+/// [`case_inputs`] with d_b under `reading`.
+pub fn case_inputs_with(
+    case: &ValidationCase,
+    wheels: u32,
+    reading: BondFractureReading,
+) -> Result<(ModelParameters, Loads)> {
+    let (mut parameters, loads) = validation::parameters_for_case_with(case, reading)?;
     if wheels > 0 {
         parameters.ensemble.wheels = wheels;
     }
@@ -157,19 +178,21 @@ pub fn run_cases(
     wheels: u32,
     progress: &(dyn Fn(usize, usize, &str) + Sync),
 ) -> Result<Vec<CaseRow>> {
-    run_cases_with_cache(cases, wheels, "", progress)
+    run_cases_with_cache(cases, wheels, "", BondFractureReading::ADOPTED, progress)
 }
 
 /// [`run_cases`] with the cache setting `cache` (`ModelParameters.packing.cache`: empty for
-/// the default location, `"off"`, or a directory) instead of the cases' default.
+/// the default location, `"off"`, or a directory) instead of the cases' default, and d_b
+/// under `reading`.
 pub fn run_cases_with_cache(
     cases: &[ValidationCase],
     wheels: u32,
     cache: &str,
+    reading: BondFractureReading,
     progress: &(dyn Fn(usize, usize, &str) + Sync),
 ) -> Result<Vec<CaseRow>> {
     let case_inputs = |case: &ValidationCase, wheels: u32| {
-        case_inputs(case, wheels).map(|(mut parameters, loads)| {
+        case_inputs_with(case, wheels, reading).map(|(mut parameters, loads)| {
             parameters.packing.cache = cache.to_string();
             (parameters, loads)
         })
@@ -249,6 +272,26 @@ pub fn wheel_errors(
     Some((errors.iter().sum::<f64>() / errors.len() as f64, errors.iter().cloned().fold(0.0, f64::max)))
 }
 
+/// The model's G_dyn against the measured one over the rows of one wheel that have it: mean
+/// and worst |error| [%], and how many of how many rows are within 10%.
+pub fn grain_density_errors(rows: &[CaseRow], wheel: &str) -> Option<(f64, f64, usize, usize)> {
+    let errors: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.case.starts_with(wheel))
+        .filter_map(|r| Some(100.0 * (r.g_dyn_per_mm2 / r.exp_g_dyn_per_mm2? - 1.0).abs()))
+        .collect();
+    if errors.is_empty() {
+        return None;
+    }
+    let within = errors.iter().filter(|e| **e <= 10.0).count();
+    Some((
+        errors.iter().sum::<f64>() / errors.len() as f64,
+        errors.iter().cloned().fold(0.0, f64::max),
+        within,
+        errors.len(),
+    ))
+}
+
 fn opt(value: Option<f64>, precision: usize) -> String {
     value.map(|v| format!("{v:.precision$}")).unwrap_or_else(|| "-".into())
 }
@@ -257,17 +300,17 @@ fn opt(value: Option<f64>, precision: usize) -> String {
 pub fn format_table(rows: &[CaseRow]) -> String {
     let mut out = String::new();
     out.push_str(&format!(
-        "{:<12} {:>6} {:>13} {:>5} {:>7} {:>6} {:>6} {:>7} {:>6} {:>7} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>7} {:>5}\n",
-        "case", "exp", "model l_c", "std", "err%", "paper", "l_g", "err%", "RoweQi", "err%", "dMAX", "paper", "N_c", "paper", "G_dyn", "exp", "defl", "wheel"
+        "{:<12} {:>6} {:>13} {:>5} {:>7} {:>6} {:>6} {:>7} {:>6} {:>7} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>6} {:>5} {:>7} {:>5}\n",
+        "case", "exp", "model l_c", "std", "err%", "paper", "l_g", "err%", "RoweQi", "err%", "dMAX", "paper", "N_c", "paper", "G_dyn", "exp", "Eq.3", "d_b", "defl", "wheel"
     ));
     out.push_str(&format!(
-        "{:<12} {:>6} {:>13} {:>5} {:>7} {:>6} {:>6} {:>7} {:>6} {:>7} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>7} {:>5}\n",
-        "", "mm", "mean ± s.e.", "mm", "", "mm", "mm", "", "mm", "", "um", "um", "", "", "1/mm2", "1/mm2", "um", "s"
+        "{:<12} {:>6} {:>13} {:>5} {:>7} {:>6} {:>6} {:>7} {:>6} {:>7} {:>6} {:>6} {:>7} {:>7} {:>6} {:>6} {:>6} {:>5} {:>7} {:>5}\n",
+        "", "mm", "mean ± s.e.", "mm", "", "mm", "mm", "", "mm", "", "um", "um", "", "", "1/mm2", "1/mm2", "1/mm2", "um", "um", "s"
     ));
     for r in rows {
         let err = |model: f64| r.exp_l_c_mm.map(|e| 100.0 * (model / e - 1.0));
         out.push_str(&format!(
-            "{:<12} {:>6} {:>6.2} ± {:<4.2} {:>5.2} {:>7} {:>6} {:>6.2} {:>7} {:>6.2} {:>7} {:>6.2} {:>6} {:>7.1} {:>7} {:>6.2} {:>6} {:>7.3} {:>5}\n",
+            "{:<12} {:>6} {:>6.2} ± {:<4.2} {:>5.2} {:>7} {:>6} {:>6.2} {:>7} {:>6.2} {:>7} {:>6.2} {:>6} {:>7.1} {:>7} {:>6.2} {:>6} {:>6.2} {:>5.0} {:>7.3} {:>5}\n",
             r.case,
             opt(r.exp_l_c_mm, 2),
             r.l_c_mm,
@@ -285,6 +328,8 @@ pub fn format_table(rows: &[CaseRow]) -> String {
             opt(r.paper_dem_n_contacts, 1),
             r.g_dyn_per_mm2,
             opt(r.exp_g_dyn_per_mm2, 2),
+            r.g_eq3_per_mm2,
+            r.d_b_um,
             r.deflection_max_um,
             if r.unconverged_wheels == 0 {
                 r.wheels.to_string()
@@ -307,6 +352,12 @@ pub fn format_table(rows: &[CaseRow]) -> String {
         };
         out.push_str(&format!("{w}:\n"));
         out.push_str(&line("DEM model", &|r| Some(r.l_c_mm)));
+        if let Some((mean, worst, within, n)) = grain_density_errors(rows, &w) {
+            out.push_str(&format!(
+                "  {:<10} G_dyn against the measured: mean |error| {mean:5.1}%   worst {worst:5.1}%   within 10% in {within} of {n}\n",
+                ""
+            ));
+        }
         if let Some((mean, se)) = mean_error_uncertainty(rows, &w) {
             out.push_str(&format!(
                 "  {:<10} mean |error| {mean:5.1}% ± {se:.1}% (standard error from the wheels)\n",

@@ -14,13 +14,15 @@ const VALIDATION_CASES_CSV: &str = include_str!("../data/validation_cases.csv");
 const WHEELS_CSV: &str = include_str!("../data/wheels.csv");
 const PROCESS_CSV: &str = include_str!("../data/process.csv");
 
-/// Measured results of one case (paper Table 3, APS method).
+/// Measured results of one case (paper Table 3, APS method). The A60K7V cases carry the
+/// measured G_dyn (the input of the paper's protocol for d_b, Section 2.2) but not their
+/// contact lengths, which stay withheld.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Experiment {
-    /// Measured contact length l_c [m].
-    pub contact_length: f64,
-    /// Measured dynamic grain density G_dyn [1/m^2].
-    pub grain_density: f64,
+    /// Measured contact length l_c [m], where the data hold it.
+    pub contact_length: Option<f64>,
+    /// Measured dynamic grain density G_dyn [1/m^2], where the data hold it.
+    pub grain_density: Option<f64>,
 }
 
 /// The paper's own DEM results for one case (paper Table 3).
@@ -65,8 +67,8 @@ pub struct ValidationCase {
     pub max_uncut_chip_thickness: Option<f64>,
     /// Bond-fracture dimension d_b (Table 1) [m]; `None` where the paper gives none.
     pub bond_fracture_depth: Option<f64>,
-    /// Measured results, where the paper has them (A46I8V only).
-    pub experiment: Option<Experiment>,
+    /// Measured results (l_c for A46I8V only; G_dyn for every case).
+    pub experiment: Experiment,
     /// The paper's DEM results, where it gives them (A46I8V only).
     pub paper_dem: Option<PaperDem>,
 }
@@ -216,29 +218,208 @@ pub fn process_values(symbol: &str) -> Result<Vec<f64>> {
         .collect()
 }
 
-/// The bond-fracture dimension d_b of a case [m]: the table's, or, where the table gives none
-/// (A46I8V coarse), Malkin's Eq. 3 solved for d_b, d_b = d_g (1 - G_dyn / G_o), with the mean
-/// measured G_dyn of the cases of the same wheel and dressing (C-10 and C-20: 1.43
-/// grits/mm^2) and G_o = 6 V_g / (pi d_g^2) (Eq. 4), d_g from Eq. 6 and V_g from Eq. 8. For
-/// A46I8V coarse this gives about 274 um.
-pub(crate) fn bond_fracture_depth_for_case(case: &ValidationCase) -> Result<f64> {
-    if let Some(d_b) = case.bond_fracture_depth {
-        return Ok(d_b);
+/// Where the bond-fracture dimension d_b of a validation case comes from (docs/MODEL.md
+/// section 5; the choice: docs/VALIDATION.md, "The reading of d_b").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum BondFractureReading {
+    /// Paper Table 1's d_b; where the table gives none (A46I8V coarse), Eq. 3 with Eq. 4's
+    /// G_o and the mean measured G_dyn of the wheel and dressing.
+    TableOne,
+    /// d_b = d_g (1 - G_dyn / G_o) (Eq. 3 with Eq. 4's G_o) with G_dyn the mean measured
+    /// dynamic density of the cases of the same wheel and dressing (both depths of cut: d_b
+    /// is a property of the dressed wheel, not of the load), for every case: the paper's
+    /// protocol, "d_b is defined measuring G_dyn" (Section 2.2).
+    MeasuredDensity,
+}
+
+impl BondFractureReading {
+    /// Every reading, the adopted one first.
+    pub const ALL: [Self; 2] = [Self::TableOne, Self::MeasuredDensity];
+
+    /// The reading the validation cases use.
+    pub const ADOPTED: Self = Self::TableOne;
+
+    /// The name the CLI takes (`--bond-fracture`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::TableOne => "table",
+            Self::MeasuredDensity => "measured",
+        }
     }
+
+    /// The reading named `name` ([`BondFractureReading::name`]).
+    pub fn from_name(name: &str) -> Result<Self> {
+        Self::ALL.into_iter().find(|r| r.name() == name).ok_or_else(|| Error::OutOfRange {
+            field: "bond_fracture_reading",
+            value: name.to_string(),
+            allowed: "table or measured".into(),
+        })
+    }
+}
+
+/// The mean measured G_dyn of the cases of `case`'s wheel and dressing [1/m^2]; `None` when
+/// none of them has one.
+pub fn mean_measured_grain_density(case: &ValidationCase) -> Result<Option<f64>> {
     let measured: Vec<f64> = validation_cases()?
         .iter()
         .filter(|c| c.wheel == case.wheel && c.dressing == case.dressing)
-        .filter_map(|c| c.experiment.map(|e| e.grain_density))
+        .filter_map(|c| c.experiment.grain_density)
         .collect();
-    if measured.is_empty() {
+    Ok((!measured.is_empty()).then(|| measured.iter().sum::<f64>() / measured.len() as f64))
+}
+
+/// The bond-fracture dimension d_b of a case under `reading` [m]. From a measured density it
+/// is Malkin's Eq. 3 solved for d_b, d_b = d_g (1 - G_dyn / G_o), with the mean measured G_dyn
+/// of the cases of the same wheel and dressing and G_o = 6 V_g / (pi d_g^2) (Eq. 4), d_g from
+/// Eq. 6 and V_g from Eq. 8. For A46I8V this gives 274 / 243.5 / 221 um (coarse / medium /
+/// fine; Table 1: none / 243 / 233), for A60K7V 217.5 / 209.3 / 201.7 um (Table 1: 199 / 188 /
+/// 178).
+pub fn bond_fracture_depth_for_case(case: &ValidationCase, reading: BondFractureReading) -> Result<f64> {
+    if let (BondFractureReading::TableOne, Some(d_b)) = (reading, case.bond_fracture_depth) {
+        return Ok(d_b);
+    }
+    let Some(g_dyn) = mean_measured_grain_density(case)? else {
         return Err(Error::Data {
             name: "validation_cases.csv",
             message: format!("{}: neither d_b nor a measured G_dyn to derive it from", case.name),
         });
-    }
-    let g_dyn = measured.iter().sum::<f64>() / measured.len() as f64;
+    };
     let wheel = crate::parameters::WheelParameters { designation: case.wheel.clone(), ..Default::default() };
     WheelProperties::from_parameters(&wheel)?.bond_fracture_depth(g_dyn)
+}
+
+/// The meshes the per-wheel defaults' rule covers ([`designation_defaults`]): the range the
+/// model claims, mesh 36 to 120 (paper wheels: 46 and 60).
+pub const DEFAULTS_MESH_RANGE: (u32, u32) = (36, 120);
+
+/// The per-wheel parameters that a designation and a dressing imply when the user gives
+/// none of them (docs/MODEL.md section 5, "A user's own wheel").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DesignationDefaults {
+    /// Cutting-edge radius rho_s [m]: Table 1's for its wheels; for the others, the power law
+    /// in d_g through the two paper wheels (log-log interpolation, extrapolated beyond them).
+    pub sharpness_radius: f64,
+    /// d_b [m]: for a paper wheel dressed as one of its validation cases, that case's d_b
+    /// under the adopted reading ([`BondFractureReading::ADOPTED`]); otherwise d_g times the
+    /// ratio d_b / d_g of the paper's cases, averaged over the wheels at each overlap u_d and
+    /// interpolated linearly in ln u_d (held constant beyond the paper's 1 and 4).
+    pub bond_fracture_depth: f64,
+    /// L [m] of Eq. 18: for a paper wheel dressed as one of its cases, that case's
+    /// ([`grit_spacing_for_case`]); otherwise d_g times L / d_g of the paper's cases,
+    /// averaged and interpolated in ln u_d as d_b is.
+    pub grit_spacing: f64,
+    /// The validation case whose wheel and dressing these are, when there is one.
+    pub case: Option<String>,
+}
+
+/// The validation case (the first of its two depths) dressed as `dressing` on `designation`,
+/// if any: the same a_d, f_d and u_d (to 1e-9 relative).
+fn case_of_dressing(
+    designation: &str,
+    dressing: &crate::parameters::DressingParameters,
+) -> Result<Option<ValidationCase>> {
+    let u_d = dressing.overlap.unwrap_or(dressing.width / dressing.feed);
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
+    Ok(validation_cases()?.into_iter().find(|c| {
+        c.wheel == designation
+            && same(dressing.depth, c.dressing_depth)
+            && same(dressing.feed, c.dressing_feed)
+            && same(u_d, c.dressing_overlap)
+    }))
+}
+
+/// Piecewise-linear interpolation of `points` (x ascending) at x, held constant beyond the ends.
+fn interpolate(points: &[(f64, f64)], x: f64) -> f64 {
+    let (first, last) = (points[0], points[points.len() - 1]);
+    if x <= first.0 {
+        return first.1;
+    }
+    if x >= last.0 {
+        return last.1;
+    }
+    let k = points.windows(2).position(|w| x <= w[1].0).unwrap_or(0);
+    let ((x0, y0), (x1, y1)) = (points[k], points[k + 1]);
+    y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+}
+
+/// The per-wheel defaults of `wheel`'s designation dressed as `dressing` (see
+/// [`DesignationDefaults`]). A designation outside [`DEFAULTS_MESH_RANGE`] is refused naming
+/// it: no rule covers it (give d_b or a measured G_dyn, rho_s and L instead).
+pub fn designation_defaults(
+    wheel: &crate::parameters::WheelParameters,
+    dressing: &crate::parameters::DressingParameters,
+) -> Result<DesignationDefaults> {
+    let designation = Designation::parse(&wheel.designation)?;
+    let properties = WheelProperties::from_parameters(wheel)?;
+    let d_g = properties.mean_grain_diameter;
+    let records = wheel_records()?;
+    let record = records.iter().find(|r| r.designation == wheel.designation);
+    let (lo, hi) = DEFAULTS_MESH_RANGE;
+    if record.is_none() && !(lo..=hi).contains(&designation.mesh) {
+        return Err(Error::Designation {
+            designation: wheel.designation.clone(),
+            field: "mesh",
+            value: designation.mesh.to_string(),
+            allowed: format!(
+                "{lo}..={hi} for the per-wheel defaults (d_b, rho_s, L; docs/MODEL.md section 5): \
+                 give d_b or GdynMeasured, rho_s and L for another mesh"
+            ),
+        });
+    }
+    let sharpness_radius = match record {
+        Some(r) => r.sharpness_radius_mean,
+        None => {
+            // d_g by Eq. 6 for every wheel, as the model uses it.
+            let mut by_size: Vec<(f64, f64)> = records
+                .iter()
+                .map(|r| {
+                    let mesh = Designation::parse(&r.designation)?.mesh;
+                    Ok((
+                        crate::wheel::properties::mean_grain_diameter(mesh).ln(),
+                        r.sharpness_radius_mean.ln(),
+                    ))
+                })
+                .collect::<Result<_>>()?;
+            by_size.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let ((x0, y0), (x1, y1)) = (by_size[0], by_size[by_size.len() - 1]);
+            (y0 + (y1 - y0) * (d_g.ln() - x0) / (x1 - x0)).exp()
+        }
+    };
+    let case = case_of_dressing(&wheel.designation, dressing)?;
+    let (bond_fracture_depth, grit_spacing) = match &case {
+        Some(c) => {
+            (bond_fracture_depth_for_case(c, BondFractureReading::ADOPTED)?, grit_spacing_for_case(c)?)
+        }
+        None => {
+            // d_b / d_g and L / d_g of the paper's cases, averaged over the wheels per u_d.
+            let mut ratios: Vec<(f64, f64, f64, usize)> = Vec::new();
+            for c in validation_cases()?.iter().filter(|c| c.set_depth < 15e-6) {
+                let own = WheelProperties::from_parameters(&crate::parameters::WheelParameters {
+                    designation: c.wheel.clone(),
+                    ..Default::default()
+                })?
+                .mean_grain_diameter;
+                let d_b = bond_fracture_depth_for_case(c, BondFractureReading::ADOPTED)? / own;
+                let l = grit_spacing_for_case(c)? / own;
+                let x = c.dressing_overlap.ln();
+                match ratios.iter_mut().find(|r| (r.0 - x).abs() < 1e-12) {
+                    Some(r) => *r = (r.0, r.1 + d_b, r.2 + l, r.3 + 1),
+                    None => ratios.push((x, d_b, l, 1)),
+                }
+            }
+            ratios.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let x = dressing.overlap.unwrap_or(dressing.width / dressing.feed).ln();
+            let d_b: Vec<(f64, f64)> = ratios.iter().map(|r| (r.0, r.1 / r.3 as f64)).collect();
+            let l: Vec<(f64, f64)> = ratios.iter().map(|r| (r.0, r.2 / r.3 as f64)).collect();
+            (d_g * interpolate(&d_b, x), d_g * interpolate(&l, x))
+        }
+    };
+    Ok(DesignationDefaults {
+        sharpness_radius,
+        bond_fracture_depth,
+        grit_spacing,
+        case: case.map(|c| c.name),
+    })
 }
 
 /// The mean grit spacing L [m] that makes Eq. 18, h_cu,MAX = 2 L (v_w/v_s) sqrt(a_e/d_s),
@@ -270,10 +451,18 @@ pub(crate) fn grit_spacing_for_case(case: &ValidationCase) -> Result<f64> {
 
 /// The model parameters and loads of a validation case: [`ModelParameters::default`] with the
 /// case's wheel (designation, density, nu_s, slice d_s x h_s, sharpness radius rho_s),
-/// dressing (a_d, f_d, u_d, d_b from [`bond_fracture_depth_for_case`]) and h_cu,MAX (`None`
-/// where the table gives none, so that the model computes Eq. 18 from the grit spacing L);
-/// loads F_n', F_t' = mu F_n' and a.
+/// dressing (a_d, f_d, u_d, d_b from [`bond_fracture_depth_for_case`] under the adopted
+/// reading) and h_cu,MAX (`None` where the table gives none, so that the model computes
+/// Eq. 18 from the grit spacing L); loads F_n', F_t' = mu F_n' and a.
 pub fn parameters_for_case(case: &ValidationCase) -> Result<(ModelParameters, Loads)> {
+    parameters_for_case_with(case, BondFractureReading::ADOPTED)
+}
+
+/// [`parameters_for_case`] with d_b under `reading`.
+pub fn parameters_for_case_with(
+    case: &ValidationCase,
+    reading: BondFractureReading,
+) -> Result<(ModelParameters, Loads)> {
     let wheel = wheel_record(&case.wheel)?;
     let mut p = ModelParameters::default();
     p.wheel.designation = case.wheel.clone();
@@ -284,16 +473,16 @@ pub fn parameters_for_case(case: &ValidationCase) -> Result<(ModelParameters, Lo
     // data/wheels.csv for reference): docs/MODEL.md section 2.
     p.geometry.slice_width = None;
     p.geometry.slice_height = wheel.model_height;
-    p.contact.sharpness_radius = wheel.sharpness_radius_mean;
+    p.contact.sharpness_radius = Some(wheel.sharpness_radius_mean);
     p.dressing.depth = case.dressing_depth;
     p.dressing.feed = case.dressing_feed;
     p.dressing.overlap = Some(case.dressing_overlap);
-    p.dressing.bond_fracture_depth = Some(bond_fracture_depth_for_case(case)?);
+    p.dressing.bond_fracture_depth = Some(bond_fracture_depth_for_case(case, reading)?);
     p.dressing.measured_grain_density = None;
     // h_cu,MAX follows the load through Eq. 18; the grit spacing L that reproduces Table 1's
     // values for this wheel and dressing is what the case carries.
     p.process.max_uncut_chip_thickness = None;
-    p.process.grit_spacing = grit_spacing_for_case(case)?;
+    p.process.grit_spacing = Some(grit_spacing_for_case(case)?);
     let loads = Loads {
         normal_force: case.normal_force,
         tangential_force: case.force_ratio * case.normal_force,
@@ -309,13 +498,9 @@ fn read_case(row: &Row<'_>) -> Result<ValidationCase> {
         "F" => 'F',
         other => return Err(row.error(format!("dressing {other:?}: allowed C, M or F"))),
     };
-    let experiment = match (
-        row.optional("exp_l_c_mm", Unit::Millimetre)?,
-        row.optional("exp_G_dyn_per_mm2", Unit::PerSquareMillimetre)?,
-    ) {
-        (None, None) => None,
-        (Some(contact_length), Some(grain_density)) => Some(Experiment { contact_length, grain_density }),
-        _ => return Err(row.error("experiment: give both l_c and G_dyn or neither".into())),
+    let experiment = Experiment {
+        contact_length: row.optional("exp_l_c_mm", Unit::Millimetre)?,
+        grain_density: row.optional("exp_G_dyn_per_mm2", Unit::PerSquareMillimetre)?,
     };
     let dem = [
         row.optional("paper_dem_l_c_mm", Unit::Millimetre)?,
@@ -484,11 +669,12 @@ mod tests {
     }
 
     #[test]
-    fn only_the_a46i8v_cases_have_measurements_and_paper_dem_results() {
+    fn only_the_a46i8v_cases_have_measured_contact_lengths_and_paper_dem_results() {
         for c in validation_cases().unwrap() {
             let a46 = c.wheel == "A46I8V";
             assert!(c.wheel == "A46I8V" || c.wheel == "A60K7V", "{}", c.name);
-            assert_eq!(c.experiment.is_some(), a46, "{}", c.name);
+            assert_eq!(c.experiment.contact_length.is_some(), a46, "{}", c.name);
+            assert!(c.experiment.grain_density.is_some(), "{}: measured G_dyn", c.name);
             assert_eq!(c.paper_dem.is_some(), a46, "{}", c.name);
         }
     }
@@ -502,8 +688,14 @@ mod tests {
         assert_eq!(c.normal_force, 9.3e3);
         assert_eq!(c.max_uncut_chip_thickness, Some(0.39e-6));
         assert_eq!(c.bond_fracture_depth, Some(243e-6));
-        let e = c.experiment.unwrap();
-        assert!(rel(e.contact_length, 2.96e-3) < 1e-15 && rel(e.grain_density, 2.05e6) < 1e-15);
+        let e = c.experiment;
+        assert!(
+            rel(e.contact_length.unwrap(), 2.96e-3) < 1e-15 && rel(e.grain_density.unwrap(), 2.05e6) < 1e-15
+        );
+        assert_eq!(
+            case("A60K7V-F-20").unwrap().experiment,
+            Experiment { contact_length: None, grain_density: Some(3.23e6) }
+        );
         let d = c.paper_dem.unwrap();
         assert_eq!((d.contacts, d.peak_penetration), (18.4, 4.78e-6));
         let coarse = case("A46I8V-C-10").unwrap();
@@ -540,13 +732,15 @@ mod tests {
 
     #[test]
     fn coarse_a46i8v_bond_fracture_depth_from_eq_3_is_274_um() {
-        let d_b = bond_fracture_depth_for_case(&case("A46I8V-C-10").unwrap()).unwrap();
+        let d_b = bond_fracture_depth_for_case(&case("A46I8V-C-10").unwrap(), BondFractureReading::TableOne)
+            .unwrap();
         assert!((d_b - 274e-6).abs() < 0.5e-6, "d_b = {d_b}");
         let (p, _) = parameters_for_case(&case("A46I8V-C-20").unwrap()).unwrap();
         assert_eq!(p.dressing.bond_fracture_depth, Some(d_b));
         assert_eq!(p.process.max_uncut_chip_thickness, None);
         // L from the wheel's medium and fine cases: about 2.1 mm (MODEL.md section 6).
-        assert!((p.process.grit_spacing - 2.08e-3).abs() < 0.01e-3, "{}", p.process.grit_spacing);
+        let l = p.process.grit_spacing.unwrap();
+        assert!((l - 2.08e-3).abs() < 0.01e-3, "{l}");
     }
 
     #[test]
@@ -556,9 +750,43 @@ mod tests {
         // medium row is a check of the route).
         let c = case("A46I8V-M-10").unwrap();
         let tabulated = c.bond_fracture_depth.unwrap();
-        let derived =
-            bond_fracture_depth_for_case(&ValidationCase { bond_fracture_depth: None, ..c }).unwrap();
+        let derived = bond_fracture_depth_for_case(&c, BondFractureReading::MeasuredDensity).unwrap();
         assert!((derived - tabulated).abs() < 1e-6, "{derived} vs {tabulated}");
+    }
+
+    #[test]
+    fn eq_3_with_the_measured_grain_density_gives_d_b_per_wheel_and_dressing() {
+        // d_g (1 - G_dyn / G_o) by hand: G_o = 6 V_g / (pi d_g^2), d_g = 15.2 / M mm,
+        // V_g = 2 (32 - S) %, G_dyn the mean of the two depths' measured values.
+        let by_hand = |mesh: f64, structure: f64, g: [f64; 2]| {
+            let d_g = 15.2e-3 / mesh;
+            let g_o = 6.0 * 2.0 * (32.0 - structure) / 100.0 / (std::f64::consts::PI * d_g * d_g);
+            d_g * (1.0 - (g[0] + g[1]) / 2.0 * 1e6 / g_o)
+        };
+        let expected = [
+            ("A46I8V-F-20", by_hand(46.0, 8.0, [2.62, 2.93])),
+            ("A60K7V-C-10", by_hand(60.0, 7.0, [1.83, 2.38])),
+            ("A60K7V-M-20", by_hand(60.0, 7.0, [2.17, 3.0])),
+            ("A60K7V-F-10", by_hand(60.0, 7.0, [2.83, 3.23])),
+        ];
+        for (name, d_b) in expected {
+            let c = case(name).unwrap();
+            let derived = bond_fracture_depth_for_case(&c, BondFractureReading::MeasuredDensity).unwrap();
+            assert!(rel(derived, d_b) < 1e-12, "{name}: {derived} vs {d_b}");
+            let (p, _) = parameters_for_case_with(&c, BondFractureReading::MeasuredDensity).unwrap();
+            assert_eq!(p.dressing.bond_fracture_depth, Some(derived));
+            let (p, _) = parameters_for_case_with(&c, BondFractureReading::TableOne).unwrap();
+            assert_eq!(
+                p.dressing.bond_fracture_depth,
+                c.bond_fracture_depth.or(p.dressing.bond_fracture_depth)
+            );
+        }
+        assert_eq!(BondFractureReading::from_name("measured").unwrap(), BondFractureReading::MeasuredDensity);
+        let message = BondFractureReading::from_name("x").unwrap_err().to_string();
+        assert!(
+            message.contains("bond_fracture_reading") && message.contains("table or measured"),
+            "{message}"
+        );
     }
 
     #[test]
@@ -566,8 +794,87 @@ mod tests {
         let (p, loads) = parameters_for_case(&case("A46I8V-M-10").unwrap()).unwrap();
         let mut expected = ModelParameters::default();
         expected.dressing.overlap = Some(2.0); // default None means b_d / f_d = 2
-        assert_eq!(p, expected);
+                                               // The per-wheel defaults are None and follow the designation and the dressing.
+        assert_eq!(p, expected.resolved().unwrap());
+        assert_eq!(p.resolved().unwrap(), p);
+        let resolved = ModelParameters::default().resolved().unwrap();
+        assert_eq!(resolved.wheel.density, Some(1854.0));
+        assert_eq!(resolved.contact.sharpness_radius, Some(29e-6));
+        assert_eq!(resolved.process.grit_spacing, Some(2.1431644099240625e-3));
         assert_eq!(loads, Loads::default());
+    }
+
+    fn defaults_of(designation: &str, feed: f64) -> DesignationDefaults {
+        let wheel =
+            crate::parameters::WheelParameters { designation: designation.into(), ..Default::default() };
+        let dressing = DressingParameters { feed, ..Default::default() };
+        designation_defaults(&wheel, &dressing).unwrap()
+    }
+
+    #[test]
+    fn a_paper_wheel_dressed_as_a_case_takes_that_cases_per_wheel_values() {
+        for c in validation_cases().unwrap() {
+            let d = defaults_of(&c.wheel, c.dressing_feed);
+            assert_eq!(d.case.as_deref().map(|n| &n[..8]), Some(&c.name[..8]), "{}", c.name);
+            assert_eq!(
+                d.bond_fracture_depth,
+                bond_fracture_depth_for_case(&c, BondFractureReading::ADOPTED).unwrap()
+            );
+            assert_eq!(d.grit_spacing, grit_spacing_for_case(&c).unwrap());
+            assert_eq!(d.sharpness_radius, wheel_record(&c.wheel).unwrap().sharpness_radius_mean);
+        }
+        // Setting only the designation: A60K7V gets its own medium d_b, rho_s and density,
+        // not A46I8V's (the defaults' dressing is medium).
+        let mut p = ModelParameters::default();
+        p.wheel.designation = "A60K7V".into();
+        let r = p.resolved().unwrap();
+        let (m, _) = parameters_for_case(&case("A60K7V-M-10").unwrap()).unwrap();
+        assert_eq!(r.dressing.bond_fracture_depth, m.dressing.bond_fracture_depth);
+        assert_eq!((r.contact.sharpness_radius, r.wheel.density), (Some(27e-6), Some(2096.0)));
+        assert_eq!(r.process.grit_spacing, m.process.grit_spacing);
+    }
+
+    #[test]
+    fn another_designation_follows_the_rule_and_one_no_rule_covers_is_refused() {
+        // A80K7V (d_g = 0.19 mm), medium: d_b = d_g times the paper wheels' mean d_b / d_g at
+        // u_d = 2, so below d_g (243 um, A46I8V's, was refused before).
+        let d = defaults_of("A80K7V", 0.4e-3);
+        assert_eq!(d.case, None);
+        let d_g = 15.2e-3 / 80.0;
+        let ratio = |name: &str| {
+            let c = case(name).unwrap();
+            let own = 15.2e-3 / f64::from(Designation::parse(&c.wheel).unwrap().mesh);
+            bond_fracture_depth_for_case(&c, BondFractureReading::ADOPTED).unwrap() / own
+        };
+        let expected = d_g * (ratio("A46I8V-M-10") + ratio("A60K7V-M-10")) / 2.0;
+        assert!(rel(d.bond_fracture_depth, expected) < 1e-12, "{} vs {expected}", d.bond_fracture_depth);
+        assert!(d.bond_fracture_depth < d_g);
+        // rho_s: the power law through (0.330 mm, 29 um) and (0.2533 mm, 27 um).
+        let k = (29.0f64 / 27.0).ln() / ((15.2 / 46.0) / (15.2f64 / 60.0)).ln();
+        let rho = 27e-6 * (d_g / (15.2e-3 / 60.0)).powf(k);
+        assert!(rel(d.sharpness_radius, rho) < 1e-12, "{} vs {rho}", d.sharpness_radius);
+        // Between the paper's overlaps, the ratio is interpolated in ln u_d; beyond, held.
+        let (c, m, f) =
+            (defaults_of("A70J6V", 0.8e-3), defaults_of("A70J6V", 0.4e-3), defaults_of("A70J6V", 0.2e-3));
+        let mid = defaults_of("A70J6V", 0.4e-3 / 2f64.sqrt());
+        assert!(rel(mid.bond_fracture_depth, (m.bond_fracture_depth + f.bond_fracture_depth) / 2.0) < 1e-12);
+        assert_eq!(defaults_of("A70J6V", 0.1e-3).bond_fracture_depth, f.bond_fracture_depth);
+        assert_eq!(defaults_of("A70J6V", 1.6e-3).bond_fracture_depth, c.bond_fracture_depth);
+        // Mesh 150 is beyond the rule: refused naming the designation, unless the user gives
+        // the per-wheel values.
+        let wheel =
+            crate::parameters::WheelParameters { designation: "A150K7V".into(), ..Default::default() };
+        let message = designation_defaults(&wheel, &DressingParameters::default()).unwrap_err().to_string();
+        assert!(
+            message.contains("A150K7V") && message.contains("mesh") && message.contains("36..=120"),
+            "{message}"
+        );
+        let mut p = ModelParameters { wheel, ..Default::default() };
+        assert!(p.resolved().unwrap_err().to_string().contains("A150K7V"));
+        p.dressing.measured_grain_density = Some(4e6);
+        p.contact.sharpness_radius = Some(20e-6);
+        p.process.grit_spacing = Some(1e-3);
+        assert!(p.resolved().is_ok());
     }
 
     #[test]
@@ -577,14 +884,15 @@ mod tests {
         assert_eq!(p.wheel.designation, "A60K7V");
         assert_eq!(p.wheel.density, Some(2096.0));
         assert_eq!(p.geometry.slice_width, None);
-        assert_eq!(p.contact.sharpness_radius, 27e-6);
+        assert_eq!(p.contact.sharpness_radius, Some(27e-6));
         assert_eq!((p.dressing.feed, p.dressing.overlap), (0.2e-3, Some(4.0)));
         assert_eq!(p.dressing.bond_fracture_depth, Some(178e-6));
         assert_eq!(p.process.max_uncut_chip_thickness, None);
         // Eq. 18 with the group's mean L gives back Table 1's h_cu,MAX of the case within 5%:
         // the table's two fine A60K7V depths imply L = 1.61 and 1.76 mm.
         let a_e = crate::process::effective_depth(c.set_depth, c.normal_force, 2.2e9);
-        let h = crate::process::max_uncut_chip_thickness(p.process.grit_spacing, 0.5, 24.0, a_e, 0.3);
+        let h =
+            crate::process::max_uncut_chip_thickness(p.process.grit_spacing.unwrap(), 0.5, 24.0, a_e, 0.3);
         assert!(rel(h, 0.48e-6) < 0.05, "{h}");
         assert_eq!((loads.normal_force, loads.set_depth), (15.8e3, 20e-6));
         assert!(rel(loads.tangential_force, 0.49 * 15.8e3) < 1e-15);

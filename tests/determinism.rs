@@ -109,7 +109,16 @@ fn the_validation_run_with_shared_packings_equals_separate_builds_on_any_thread_
     let with_threads = |threads: usize| {
         let cache = FreshCache::new(&format!("validation-threads-{threads}"));
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| run_cases_with_cache(&cases, wheels, &cache.setting(), &|_, _, _| {}).unwrap())
+        pool.install(|| {
+            run_cases_with_cache(
+                &cases,
+                wheels,
+                &cache.setting(),
+                grinding_contact::validation::BondFractureReading::ADOPTED,
+                &|_, _, _| {},
+            )
+            .unwrap()
+        })
     };
     let cache = FreshCache::new("validation-separate");
     let separate: Vec<_> = cases

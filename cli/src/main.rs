@@ -87,8 +87,12 @@ enum Command {
         #[arg(long)]
         feed_mm: Option<f64>,
         /// Bond-fracture dimension d_b [um].
-        #[arg(long)]
+        #[arg(long, conflicts_with = "gdyn_per_mm2")]
         d_b_um: Option<f64>,
+        /// Measured dynamic grain density G_dyn of the dressed wheel [1/mm^2]: d_b follows
+        /// from it by Eq. 3 (the paper's way in, Section 2.2).
+        #[arg(long)]
+        gdyn_per_mm2: Option<f64>,
         /// Number of random wheels.
         #[arg(long)]
         wheels: Option<u32>,
@@ -153,6 +157,11 @@ enum Command {
         /// Write the plots (PNG) into this folder.
         #[arg(long)]
         plots: Option<PathBuf>,
+        /// Where each case's d_b comes from: `table` (paper Table 1) or `measured` (Eq. 3 with
+        /// Eq. 4 and the wheel's and dressing's mean measured G_dyn); default: the adopted one
+        /// (docs/MODEL.md section 5).
+        #[arg(long, default_value = validation::BondFractureReading::ADOPTED.name())]
+        bond_fracture: String,
     },
 }
 
@@ -167,22 +176,14 @@ fn main() -> ExitCode {
     }
 }
 
-/// Parameters of a wheel given by its designation: those of its medium-dressing validation
-/// case when it is one of the paper's wheels, the model's defaults otherwise.
+/// Parameters of a wheel given by its designation: the model's defaults (medium dressing),
+/// whose per-wheel values (density, d_b, rho_s, L) follow the designation
+/// (`ModelParameters::resolved`; for a paper wheel, those of its medium validation case).
 fn wheel_parameters(designation: &str, seed: u64) -> Result<ModelParameters, Error> {
-    // The medium dressing of a validation wheel, as the model's defaults (A46I8V-M-10).
-    let cases = validation::validation_cases()?;
-    let mut parameters = match cases.iter().find(|c| c.wheel == designation && c.dressing == 'M') {
-        Some(case) => validation::parameters_for_case(case)?.0,
-        None => {
-            let mut p = ModelParameters::default();
-            p.wheel.designation = designation.to_string();
-            p.wheel.density = None;
-            p.geometry.slice_width = None;
-            p
-        }
-    };
+    let mut parameters = ModelParameters::default();
+    parameters.wheel.designation = designation.to_string();
     parameters.packing.seed = seed;
+    parameters.resolved()?;
     Ok(parameters)
 }
 
@@ -258,6 +259,7 @@ fn run(command: Command) -> Result<(), String> {
             a_um,
             feed_mm,
             d_b_um,
+            gdyn_per_mm2,
             wheels,
             seed,
             explicit,
@@ -294,6 +296,11 @@ fn run(command: Command) -> Result<(), String> {
             }
             if let Some(d) = d_b_um {
                 parameters.dressing.bond_fracture_depth = Some(grinding_contact::units::um_to_m(d));
+            }
+            if let Some(g) = gdyn_per_mm2 {
+                parameters.dressing.bond_fracture_depth = None;
+                parameters.dressing.measured_grain_density =
+                    Some(grinding_contact::units::per_mm2_to_per_m2(g));
             }
             if let Some(n) = wheels {
                 parameters.ensemble.wheels = n;
@@ -353,9 +360,11 @@ fn run(command: Command) -> Result<(), String> {
             plots::write_icon(&path)?;
             println!("wrote {}", path.display());
         }
-        Command::Validate { wheels, from, json, plots: plot_dir } => {
+        Command::Validate { wheels, from, json, plots: plot_dir, bond_fracture } => {
+            let reading =
+                validation::BondFractureReading::from_name(&bond_fracture).map_err(|e| e.to_string())?;
             let rows: Vec<CaseRow> = match from {
-                Some(path) => rows_from_outputs(&path, wheels)?,
+                Some(path) => rows_from_outputs(&path, wheels, reading)?,
                 None => {
                     let bar = ProgressBar::new(0);
                     bar.set_style(
@@ -364,12 +373,14 @@ fn run(command: Command) -> Result<(), String> {
                         )
                         .map_err(|e| e.to_string())?,
                     );
-                    let rows = report::run_validation(wheels, &|done, total, task| {
-                        bar.set_length(total as u64);
-                        bar.set_position(done as u64);
-                        bar.set_message(task.to_string());
-                    })
-                    .map_err(|e| e.to_string())?;
+                    let cases = validation::validation_cases().map_err(|e| e.to_string())?;
+                    let rows =
+                        report::run_cases_with_cache(&cases, wheels, "", reading, &|done, total, task| {
+                            bar.set_length(total as u64);
+                            bar.set_position(done as u64);
+                            bar.set_message(task.to_string());
+                        })
+                        .map_err(|e| e.to_string())?;
                     bar.finish_and_clear();
                     rows
                 }
@@ -388,14 +399,19 @@ fn run(command: Command) -> Result<(), String> {
 }
 
 /// Rows from the outputs of an external run (a JSON object: case name -> ContactOutputs).
-fn rows_from_outputs(path: &PathBuf, wheels: u32) -> Result<Vec<CaseRow>, String> {
+fn rows_from_outputs(
+    path: &PathBuf,
+    wheels: u32,
+    reading: validation::BondFractureReading,
+) -> Result<Vec<CaseRow>, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let outputs: std::collections::BTreeMap<String, grinding_contact::model::ContactOutputs> =
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut rows = Vec::new();
     for case in validation::validation_cases().map_err(|e| e.to_string())? {
         if let Some(out) = outputs.get(&case.name) {
-            let (parameters, _) = report::case_inputs(&case, wheels).map_err(|e| e.to_string())?;
+            let (parameters, _) =
+                report::case_inputs_with(&case, wheels, reading).map_err(|e| e.to_string())?;
             rows.push(report::case_row(&case, &parameters, out).map_err(|e| e.to_string())?);
         }
     }

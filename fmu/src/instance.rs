@@ -420,7 +420,8 @@ impl Instance {
                 status::WARNING,
                 &format!(
                     "{function}: in at least one wheel a grit penetrates deeper than its own cutting-edge radius (the radii scatter about rho_s = {:e} m; the ensemble's mean deltaMax is {:e} m): the spherical-tip law no longer holds there and that grit's force is capped",
-                    self.parameters.contact.sharpness_radius, o.peak_penetration
+                    self.model.as_ref().and_then(|m| m.resolved_parameters().contact.sharpness_radius).unwrap_or(f64::NAN),
+                    o.peak_penetration
                 ),
             ),
             _ => status::OK,

@@ -545,7 +545,7 @@ pub fn variables() -> Vec<Variable> {
         .range(Some(0.0), Some(0.5)),
         Variable::new(1003, "rho_wheel", "ModelParameters.wheel.density", ParameterReal {
             get: |p| p.wheel.density.unwrap_or(0.0), set: |p, x| p.wheel.density = optional(x),
-        }, "bulk density of the wheel; 0: estimated from the grain volume fraction V_g")
+        }, "bulk density of the wheel; 0: from the designation (Table 1 for its wheels, else estimated from the grain volume fraction V_g)")
         .unit("kg/m3", Some("g/cm3")).range(NONNEG.0, NONNEG.1),
         Variable::new(1004, "mu_g", "ModelParameters.wheel.grain_size_half_range", ParameterReal {
             get: |p| p.wheel.grain_size_half_range.unwrap_or(0.0),
@@ -609,12 +609,12 @@ pub fn variables() -> Vec<Variable> {
         Variable::new(1035, "d_b", "ModelParameters.dressing.bond_fracture_depth", ParameterReal {
             get: |p| p.dressing.bond_fracture_depth.unwrap_or(0.0),
             set: |p, x| p.dressing.bond_fracture_depth = optional(x),
-        }, "mean grain dimension d_b removed by bond fracture (Eq. 3); 0: derived from GdynMeasured by Eq. 3 (no grain released when that is 0 too)")
+        }, "mean grain dimension d_b removed by bond fracture (Eq. 3); 0: derived from GdynMeasured by Eq. 3, or, when that is 0 too, from the designation and the dressing (docs/MODEL.md section 5)")
         .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
         Variable::new(1036, "GdynMeasured", "ModelParameters.dressing.measured_grain_density", ParameterReal {
             get: |p| p.dressing.measured_grain_density.unwrap_or(0.0),
             set: |p, x| p.dressing.measured_grain_density = optional(x),
-        }, "measured dynamic grain density, used through Eq. 3 only when d_b is 0; 0: none")
+        }, "measured dynamic grain density G_dyn of the dressed wheel: d_b follows from it by Eq. 3 (the paper's way in) when d_b is 0; 0: none")
         .unit("1/m2", Some("1/mm2")).range(NONNEG.0, NONNEG.1),
         Variable::new(1037, "helixShift", "ModelParameters.dressing.helix_shift", ParameterBoolean {
             get: |p| p.dressing.helix_shift, set: |p, x| p.dressing.helix_shift = x,
@@ -657,13 +657,13 @@ pub fn variables() -> Vec<Variable> {
         }, "maximum uncut chip thickness h_cu,MAX; 0: computed by Eq. 18 from L")
         .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
         Variable::new(1045, "L", "ModelParameters.process.grit_spacing", ParameterReal {
-            get: |p| p.process.grit_spacing, set: |p, x| p.process.grit_spacing = x,
-        }, "mean distance L between surface grits along the cutting direction, for Eq. 18")
+            get: |p| p.process.grit_spacing.unwrap_or(0.0), set: |p, x| p.process.grit_spacing = optional(x),
+        }, "mean distance L between surface grits along the cutting direction, for Eq. 18; 0: from the designation and the dressing")
         .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
         // Contact law.
         Variable::new(1050, "rho_s", "ModelParameters.contact.sharpness_radius", ParameterReal {
-            get: |p| p.contact.sharpness_radius, set: |p, x| p.contact.sharpness_radius = x,
-        }, "cutting-edge sharpness radius rho_s")
+            get: |p| p.contact.sharpness_radius.unwrap_or(0.0), set: |p, x| p.contact.sharpness_radius = optional(x),
+        }, "cutting-edge sharpness radius rho_s; 0: from the designation (Table 1 for its wheels)")
         .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
         Variable::new(1051, "rho_sStd", "ModelParameters.contact.sharpness_std", ParameterReal {
             get: |p| p.contact.sharpness_std, set: |p, x| p.contact.sharpness_std = x,

@@ -11,7 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::body::Body;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::geometry::WheelFrame;
 use crate::parameters::field::{BOND_FRACTURE_DEPTH, MEASURED_GRAIN_DENSITY};
 use crate::parameters::{ContactParameters, DressingParameters, FractureAmplitudeRule};
@@ -144,6 +144,7 @@ pub(crate) fn dress(
     seed: u64,
 ) -> Result<DressingOutcome> {
     let d_b = bond_fracture_depth(params, grain_diameter, volume_fraction)?.unwrap_or(0.0);
+    let rho_s = contact.sharpness_radius.ok_or_else(|| Error::unresolved("contact.sharpness_radius"))?;
     let u_d = overlap(params);
     let area = intersection_area(params.tip_radius, params.width, params.depth, grain_diameter);
     let h_f = fracture_amplitude(params.fracture_rule, area, u_d, params.feed);
@@ -197,8 +198,7 @@ pub(crate) fn dress(
         let direction = frame.radial_direction(&centre);
         let axis = Vector3::new(centre.x, frame.centre_y, 0.0);
         let peak = axis + direction * (frame.radius - depth);
-        let sharpness =
-            (contact.sharpness_radius + contact.sharpness_std * scatter).max(0.1 * contact.sharpness_radius);
+        let sharpness = (rho_s + contact.sharpness_std * scatter).max(0.1 * rho_s);
         grits.push(Grit { element: i as u32, peak, peak_offset: peak - centre, depth, sharpness });
     }
     Ok(DressingOutcome {

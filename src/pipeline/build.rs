@@ -115,7 +115,7 @@ pub struct PackedWheel {
 impl PackedWheel {
     /// Packs and bonds wheel number `seed` of `parameters` (MODEL.md section 3).
     pub fn pack(parameters: &ModelParameters, seed: u64) -> Result<Self> {
-        parameters.validate()?;
+        let parameters = &parameters.resolved()?;
         Self::pack_valid(parameters, seed)
     }
 
@@ -192,14 +192,14 @@ pub struct DressedWheel {
 impl DressedWheel {
     /// Packs, bonds, calibrates and dresses wheel number `seed` of `parameters`.
     pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
-        parameters.validate()?;
+        let parameters = &parameters.resolved()?;
         Self::from_packing_valid(parameters, &PackedWheel::pack_valid(parameters, seed)?)
     }
 
     /// Calibrates and dresses a packed wheel with the dressing of `parameters`; an error when
     /// the packing was made from other wheel, geometry or packing parameters.
     pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
-        parameters.validate()?;
+        let parameters = &parameters.resolved()?;
         Self::from_packing_valid(parameters, packed)
     }
 

@@ -20,6 +20,34 @@ fn optional(field: Field, value: Option<f64>, check: impl Fn(Field, f64) -> Resu
 }
 
 impl ModelParameters {
+    /// These parameters with every per-wheel default that is `None` (density, d_b without a
+    /// measured G_dyn, rho_s, L) taken from the designation and the dressing
+    /// ([`crate::validation::designation_defaults`]), checked ([`ModelParameters::validate`]).
+    /// Every stage works on resolved parameters; a resolved set resolves to itself.
+    pub fn resolved(&self) -> Result<ModelParameters> {
+        let mut p = self.clone();
+        if p.wheel.density.is_none() {
+            // Table 1's for its wheels; for the others it stays None: estimated from V_g.
+            p.wheel.density = crate::validation::wheel_record(&p.wheel.designation).ok().map(|r| r.density);
+        }
+        let d = &p.dressing;
+        let needed = p.contact.sharpness_radius.is_none()
+            || p.process.grit_spacing.is_none()
+            || (d.bond_fracture_depth.is_none() && d.measured_grain_density.is_none());
+        if needed {
+            // The user's own values first, so that an error names what the user gave.
+            self.validate()?;
+            let defaults = crate::validation::designation_defaults(&p.wheel, &p.dressing)?;
+            p.contact.sharpness_radius.get_or_insert(defaults.sharpness_radius);
+            p.process.grit_spacing.get_or_insert(defaults.grit_spacing);
+            if p.dressing.bond_fracture_depth.is_none() && p.dressing.measured_grain_density.is_none() {
+                p.dressing.bond_fracture_depth = Some(defaults.bond_fracture_depth);
+            }
+        }
+        p.validate()?;
+        Ok(p)
+    }
+
     /// Checks every parameter once, with its field's path in the error: the wheel (the
     /// designation and the bulk overrides against its grain size), the slice against the wheel,
     /// packing, dressing, process, contact, solver, ensemble and baselines. The build and the
@@ -84,11 +112,11 @@ impl ModelParameters {
             MACHINE_STIFFNESS.positive(q.machine_stiffness, 1e15)?;
         }
         optional(MAX_UNCUT_CHIP_THICKNESS, q.max_uncut_chip_thickness, |f, h| f.range(h, 0.0, 1e-4))?;
-        GRIT_SPACING.positive(q.grit_spacing, 0.1)?;
+        optional(GRIT_SPACING, q.grit_spacing, |f, l| f.positive(l, 0.1))?;
 
         let c = &self.contact;
         // Grit tip radii are micrometres (paper Table 2: 27-29 um); a millimetre bounds them.
-        SHARPNESS_RADIUS.positive(c.sharpness_radius, 1e-3)?;
+        optional(SHARPNESS_RADIUS, c.sharpness_radius, |f, r| f.positive(r, 1e-3))?;
         SHARPNESS_STD.range(c.sharpness_std, 0.0, 1e-3)?;
         optional(YIELD_STRESS, c.yield_stress, |f, s| f.positive(s, 1e11))?;
         if c.yield_stress.is_none() {

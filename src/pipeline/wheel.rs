@@ -17,7 +17,7 @@ use crate::contact::equilibrium::{
 use crate::contact::law;
 use crate::contact::workpiece::{LoadedGrit, WorkpieceLoad};
 use crate::dressing::{self, DressingOutcome};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::geometry::{Slice, WINDOW_GUARD, WINDOW_HALF_LENGTH};
 use crate::parameters::field::NORMAL_FORCE;
 use crate::parameters::{Loads, ModelParameters};
@@ -91,7 +91,7 @@ impl WheelModel {
     /// Builds wheel number `seed` of `parameters`: packs, bonds, calibrates, dresses, factors
     /// the stiffness and solves the spun state.
     pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
-        parameters.validate()?;
+        let parameters = &parameters.resolved()?;
         Self::build_valid(parameters, seed, Factors::Compute)
     }
 
@@ -103,7 +103,7 @@ impl WheelModel {
     /// [`WheelModel::build`] from a packed wheel (shared by the dressings of one wheel and
     /// seed): calibrates, dresses, factors and spins it.
     pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
-        parameters.validate()?;
+        let parameters = &parameters.resolved()?;
         Self::from_packing_valid(parameters, packed, Factors::Compute)
     }
 
@@ -123,7 +123,7 @@ impl WheelModel {
 
     /// [`WheelModel::build`] from a dressed wheel: factors and spins it.
     pub fn from_dressed(parameters: &ModelParameters, seed: u64, dressed: DressedWheel) -> Result<Self> {
-        parameters.validate()?;
+        let parameters = &parameters.resolved()?;
         Self::from_dressed_valid(parameters, seed, dressed, Factors::Compute)
     }
 
@@ -235,12 +235,12 @@ impl WheelModel {
 
     /// The contact settings of `loads` for this wheel (Eqs. 18, 19, 24, 27).
     pub fn contact_settings(&self, parameters: &ModelParameters, loads: &Loads) -> Result<ContactSettings> {
-        parameters.validate()?;
-        Ok(self.settings_for(parameters, &loads.resolve(&parameters.process)?))
+        let parameters = &parameters.resolved()?;
+        self.settings_for(parameters, &loads.resolve(&parameters.process)?)
     }
 
     /// The contact settings of `case` for this wheel, from parameters that passed validation.
-    fn settings_for(&self, parameters: &ModelParameters, case: &LoadCase) -> ContactSettings {
+    fn settings_for(&self, parameters: &ModelParameters, case: &LoadCase) -> Result<ContactSettings> {
         let c = &parameters.contact;
         let p = &parameters.process;
         let yield_stress = c.yield_stress.unwrap_or_else(|| process::johnson_cook(&c.johnson_cook));
@@ -248,14 +248,14 @@ impl WheelModel {
         let chip = match p.max_uncut_chip_thickness {
             Some(h) => h,
             None => process::max_uncut_chip_thickness(
-                p.grit_spacing,
+                p.grit_spacing.ok_or_else(|| Error::unresolved("process.grit_spacing"))?,
                 p.work_speed,
                 p.cutting_speed,
                 a_e,
                 2.0 * self.slice.radius,
             ),
         };
-        ContactSettings {
+        Ok(ContactSettings {
             normal_force: case.loads.normal_force * self.slice.width,
             force_ratio: case.force_ratio,
             law: law::ShawLaw::new(yield_stress, case.force_ratio, c.shaw_factor),
@@ -265,12 +265,12 @@ impl WheelModel {
             peak_depth: c.peak_depth,
             tolerance: parameters.solver.tolerance,
             max_iterations: 2000,
-        }
+        })
     }
 
     /// The balanced state of this wheel under `loads` (static solver).
     pub fn solve(&mut self, parameters: &ModelParameters, loads: &Loads) -> Result<WheelResult> {
-        parameters.validate()?;
+        let parameters = &parameters.resolved()?;
         self.solve_case(parameters, &loads.resolve(&parameters.process)?)
     }
 
@@ -280,7 +280,7 @@ impl WheelModel {
         parameters: &ModelParameters,
         case: &LoadCase,
     ) -> Result<WheelResult> {
-        let settings = self.settings_for(parameters, case);
+        let settings = self.settings_for(parameters, case)?;
         let state = self.equilibrium(&settings, None)?;
         let stiffness = if settings.normal_force > 0.0 {
             // The two neighbouring states start from the balanced one, scaled.
@@ -310,7 +310,7 @@ impl WheelModel {
         parameters: &ModelParameters,
         loads: &Loads,
     ) -> Result<(WheelResult, ExplicitOutcome)> {
-        parameters.validate()?;
+        let parameters = &parameters.resolved()?;
         self.solve_explicit_case(parameters, &loads.resolve(&parameters.process)?)
     }
 
@@ -320,7 +320,7 @@ impl WheelModel {
         parameters: &ModelParameters,
         case: &LoadCase,
     ) -> Result<(WheelResult, ExplicitOutcome)> {
-        let settings = self.settings_for(parameters, case);
+        let settings = self.settings_for(parameters, case)?;
         let solver_parameters = &parameters.solver;
         let mut explicit = ExplicitSolver::new(
             &self.body,

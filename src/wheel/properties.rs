@@ -168,7 +168,11 @@ mod tests {
         assert_eq!(p.volume_fraction, 0.48);
         assert_eq!(p.young_modulus, 32e9);
         assert_eq!(p.poisson_ratio, 0.2);
-        assert_eq!(p.density, 1854.0);
+        // No density given: the grains' 3950 kg/m^3 times V_g (Table 1's 1854 comes through
+        // `ModelParameters::resolved`).
+        assert_eq!(p.density, 3950.0 * 0.48);
+        let given = WheelParameters { density: Some(1854.0), ..wheel("A46I8V") };
+        assert_eq!(WheelProperties::from_parameters(&given).unwrap().density, 1854.0);
         // Eq. 7 with F40 and F54: (0.380 - 0.2815) / 2 mm.
         assert!(rel(p.grain_size_half_range, 0.04926e-3) < 1e-3, "{}", p.grain_size_half_range);
     }
