@@ -14,6 +14,7 @@ use grinding_contact::{calibration, Error};
 use indicatif::{ProgressBar, ProgressStyle};
 
 mod bench;
+mod designations;
 mod peer;
 mod plots;
 mod vtk;
@@ -141,6 +142,20 @@ enum Command {
     Icon {
         /// The PNG file to write.
         path: PathBuf,
+    },
+    /// The model over the claimed designations (mesh, grade and structure swept around
+    /// A60K7V, each with its designation's per-wheel defaults): l_c and G_dyn at a = 10 and
+    /// 20 um (docs/VALIDATION.md, "Beyond two wheels").
+    Designations {
+        /// Number of random wheels per designation.
+        #[arg(long, default_value_t = 4)]
+        wheels: u32,
+        /// Write the rows as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Write designations.png into this folder.
+        #[arg(long)]
+        plots: Option<PathBuf>,
     },
     /// Run the twelve validation cases and print the table against the experiments.
     Validate {
@@ -354,6 +369,17 @@ fn run(command: Command) -> Result<(), String> {
             }
             if let Some(path) = json {
                 write_json(&path, &figures)?;
+            }
+        }
+        Command::Designations { wheels, json, plots: plot_dir } => {
+            let rows = designations::run(wheels, &|d| eprintln!("{d} done"))?;
+            print!("{}", designations::format_table(&rows));
+            if let Some(path) = json {
+                write_json(&path, &rows)?;
+            }
+            if let Some(dir) = plot_dir {
+                designations::write_plots(&dir, &rows)?;
+                println!("plots in {}", dir.display());
             }
         }
         Command::Icon { path } => {

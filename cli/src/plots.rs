@@ -22,13 +22,16 @@ fn err<E: std::fmt::Display>(e: E) -> String {
 /// Writes `contact_length.png`, `deflection.png` and `bearing_ratio.png` into `dir`.
 pub fn write_validation_plots(dir: &Path, rows: &[CaseRow], _wheels: u32) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    // A second registration of the same family is harmless; a failure only means no font.
-    register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| "cannot load the plot font".to_string())?;
+    register_plot_font()?;
     contact_length_plot(&dir.join("contact_length.png"), rows)?;
     deflection_plot(&dir.join("deflection.png"))?;
     bearing_ratio_plot(&dir.join("bearing_ratio.png"))?;
     Ok(())
+}
+
+/// Registers the plots' font (a second registration of the same family is harmless).
+pub fn register_plot_font() -> Result<(), String> {
+    register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| "cannot load the plot font".to_string())
 }
 
 /// Side of the square FMU icon, px.
