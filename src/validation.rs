@@ -233,11 +233,13 @@ pub enum BondFractureReading {
 }
 
 impl BondFractureReading {
-    /// Every reading, the adopted one first.
+    /// Every reading.
     pub const ALL: [Self; 2] = [Self::TableOne, Self::MeasuredDensity];
 
-    /// The reading the validation cases use.
-    pub const ADOPTED: Self = Self::TableOne;
+    /// The reading the validation cases and the per-wheel defaults use: d_b from the
+    /// measured G_dyn, chosen by the criterion of docs/VALIDATION.md (seeds 1-64: score
+    /// 1.44 ± 0.04 against 1.99 ± 0.07 for Table 1's d_b).
+    pub const ADOPTED: Self = Self::MeasuredDensity;
 
     /// The name the CLI takes (`--bond-fracture`).
     pub fn name(self) -> &'static str {
@@ -886,7 +888,17 @@ mod tests {
         assert_eq!(p.geometry.slice_width, None);
         assert_eq!(p.contact.sharpness_radius, Some(27e-6));
         assert_eq!((p.dressing.feed, p.dressing.overlap), (0.2e-3, Some(4.0)));
-        assert_eq!(p.dressing.bond_fracture_depth, Some(178e-6));
+        // d_b from the measured G_dyn (the adopted reading): 201.7 um, not Table 1's 178 um.
+        let d_b = p.dressing.bond_fracture_depth.unwrap();
+        assert!((d_b - 201.7e-6).abs() < 0.05e-6, "{d_b}");
+        assert_eq!(
+            parameters_for_case_with(&c, BondFractureReading::TableOne)
+                .unwrap()
+                .0
+                .dressing
+                .bond_fracture_depth,
+            Some(178e-6)
+        );
         assert_eq!(p.process.max_uncut_chip_thickness, None);
         // Eq. 18 with the group's mean L gives back Table 1's h_cu,MAX of the case within 5%:
         // the table's two fine A60K7V depths imply L = 1.61 and 1.76 mm.

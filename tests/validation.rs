@@ -14,9 +14,9 @@ use grinding_contact::validation;
 const WHEELS: u32 = 32;
 
 /// Mean |error| of l_c against the A46I8V experiments reached by the model with its
-/// defaults, 32 wheels (seeds 1-32) [%]: 5.1% ± 1.0% with the 40 mm slice (4.8% with the
-/// whole chord, other random wheels of the same seeds). docs/VALIDATION.md.
-const REACHED_MEAN_ERROR_PERCENT: f64 = 5.1;
+/// defaults, 32 wheels (seeds 1-32) [%]: 4.0% ± 1.0% with d_b from the measured G_dyn (5.1%
+/// with Table 1's d_b). docs/VALIDATION.md.
+const REACHED_MEAN_ERROR_PERCENT: f64 = 4.0;
 
 #[test]
 fn a46i8v_contact_lengths_at_convergence_stay_as_close_to_the_experiments_as_reached() {
