@@ -341,6 +341,11 @@ impl Instance {
                 category::SOLVER,
                 &format!("built in {:.3} s", started.elapsed().as_secs_f64()),
             );
+            self.log(
+                status::OK,
+                category::SOLVER,
+                &per_wheel_values(&self.parameters, model.resolved_parameters()),
+            );
             self.model = Some(model);
             self.dirty = true;
         }
@@ -677,6 +682,36 @@ impl Instance {
     pub fn guid(&self) -> &str {
         &self.guid
     }
+}
+
+/// The per-wheel values a build used and where each came from (given, or the designation's:
+/// docs/MODEL.md section 5), for the log.
+fn per_wheel_values(given: &ModelParameters, resolved: &ModelParameters) -> String {
+    let source = |was_given: bool| if was_given { "given" } else { "from the designation" };
+    let d = &given.dressing;
+    let d_b_source = match (d.bond_fracture_depth, d.measured_grain_density) {
+        (Some(_), _) => "given",
+        (None, Some(_)) => "from GdynMeasured by Eq. 3",
+        (None, None) => "from the designation",
+    };
+    let rule = grinding_contact::validation::designation_defaults(&given.wheel, &given.dressing)
+        .map(|defaults| match defaults.case {
+            Some(case) => format!("the designation's values are those of validation case {case}"),
+            None => "the designation's values come from the rule of the two paper wheels (docs/MODEL.md section 5): \
+                     give GdynMeasured (or d_b), rho_s and L when they are known"
+                .to_string(),
+        })
+        .unwrap_or_default();
+    format!(
+        "per-wheel values: d_b = {:e} m ({d_b_source}), rho_s = {:e} m ({}), L = {:e} m ({}), rho_wheel = {} ({}); {rule}",
+        resolved.dressing.bond_fracture_depth.unwrap_or(0.0),
+        resolved.contact.sharpness_radius.unwrap_or(0.0),
+        source(given.contact.sharpness_radius.is_some()),
+        resolved.process.grit_spacing.unwrap_or(0.0),
+        source(given.process.grit_spacing.is_some()),
+        resolved.wheel.density.map_or("estimated from V_g".to_string(), |rho| format!("{rho} kg/m3")),
+        source(given.wheel.density.is_some()),
+    )
 }
 
 #[cfg(test)]
