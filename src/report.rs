@@ -352,15 +352,15 @@ pub fn format_table(rows: &[CaseRow]) -> String {
         };
         out.push_str(&format!("{w}:\n"));
         out.push_str(&line("DEM model", &|r| Some(r.l_c_mm)));
-        if let Some((mean, worst, within, n)) = grain_density_errors(rows, &w) {
-            out.push_str(&format!(
-                "  {:<10} G_dyn against the measured: mean |error| {mean:5.1}%   worst {worst:5.1}%   within 10% in {within} of {n}\n",
-                ""
-            ));
-        }
         if let Some((mean, se)) = mean_error_uncertainty(rows, &w) {
             out.push_str(&format!(
                 "  {:<10} mean |error| {mean:5.1}% ± {se:.1}% (standard error from the wheels)\n",
+                ""
+            ));
+        }
+        if let Some((mean, worst, within, n)) = grain_density_errors(rows, &w) {
+            out.push_str(&format!(
+                "  {:<10} G_dyn against the measured: mean |error| {mean:5.1}%   worst {worst:5.1}%   within 10% in {within} of {n}\n",
                 ""
             ));
         }
