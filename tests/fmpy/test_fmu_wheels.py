@@ -1,0 +1,70 @@
+"""A user's own wheel: setting only `wheel` (and perhaps `GdynMeasured`) gives that wheel's
+per-wheel values (d_b, rho_s, L, rho_wheel), not A46I8V's; a designation no rule covers is
+refused naming it (docs/MODEL.md section 5)."""
+
+import math
+
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from conftest import FMI_ERROR, LOADS_M10, Log
+
+
+def initialised(model, name, parameters):
+    log = Log()
+    slave = model.new(name, log=log, logging_on=True)
+    model.initialise(slave, parameters={"nWheels": 1, **parameters})
+    return slave, log
+
+
+def per_wheel_line(log):
+    lines = [m for _, _, m in log.records if m.startswith("per-wheel values")]
+    assert len(lines) == 1, log.text()
+    return lines[0]
+
+
+def value_of(line, name):
+    return float(line.split(f"{name} = ")[1].split(" ")[0])
+
+
+def test_a60k7v_alone_takes_its_own_medium_case_values(model):
+    slave, log = initialised(model, "a60", {"wheel": "A60K7V"})
+    line = per_wheel_line(log)
+    assert "validation case A60K7V-M-10" in line, line
+    # d_b from the mean measured G_dyn of A60K7V medium (2.17, 3.00 /mm^2) by Eq. 3 with
+    # Eq. 4: d_g (1 - G / G_o), d_g = 15.2 / 60 mm, V_g = 0.50.
+    d_g = 15.2e-3 / 60
+    g_o = 6 * 0.50 / (math.pi * d_g**2)
+    assert value_of(line, "d_b") == pytest.approx(d_g * (1 - 2.585e6 / g_o), rel=1e-9)
+    assert value_of(line, "rho_s") == pytest.approx(27e-6, rel=1e-12)
+    assert "rho_wheel = 2096 kg/m3" in line
+    assert model.get(slave, ["converged"])["converged"]
+    slave.terminate()
+    slave.freeInstance()
+
+
+def test_another_designation_builds_by_the_rule_and_a_measured_density_gives_d_b(model):
+    slave, log = initialised(model, "a80", {"wheel": "A80K7V", "GdynMeasured": 3.1e6})
+    line = per_wheel_line(log)
+    assert "from GdynMeasured by Eq. 3" in line and "rule of the two paper wheels" in line, line
+    d_g = 15.2e-3 / 80
+    g_o = 6 * 0.50 / (math.pi * d_g**2)
+    assert value_of(line, "d_b") == pytest.approx(d_g * (1 - 3.1e6 / g_o), rel=1e-9)
+    out = model.get(slave, ["converged", "lc", "Gdyn"])
+    assert out["converged"] and out["lc"] > 0 and math.isfinite(out["Gdyn"])
+    slave.terminate()
+    slave.freeInstance()
+
+
+def test_a_designation_no_rule_covers_is_refused_naming_it(model):
+    log = Log()
+    slave = model.new("a220", log=log)
+    slave.setupExperiment(startTime=0.0)
+    model.set(slave, {"nWheels": 1, "wheel": "A220K7V"})
+    model.set(slave, LOADS_M10)
+    slave.enterInitializationMode()
+    with pytest.raises(FMICallException) as e:
+        slave.exitInitializationMode()
+    assert e.value.status == FMI_ERROR
+    assert "A220K7V" in log.text() and "mesh" in log.text(), log.text()
+    slave.freeInstance()
