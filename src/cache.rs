@@ -192,12 +192,14 @@ pub(crate) fn read_entry(path: &Path, expected: Option<u64>) -> Option<Vec<u8>> 
 /// failure leaves the directory as it was.
 pub(crate) fn write_atomically(directory: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::create_dir_all(directory)?;
-    // Unique per process and thread, so that concurrent writers never share a temporary file.
+    // The process and a random number, so that concurrent writers never share a temporary
+    // file: not the thread's id, which every copy of the library a host loads counts from 1
+    // again (and which would make std register a thread-exit destructor on the thread).
+    let nonce = std::hash::BuildHasher::hash_one(&std::collections::hash_map::RandomState::new(), path);
     let tmp = directory.join(format!(
-        ".{}.{}.{:?}.tmp",
+        ".{}.{}.{nonce:016x}.tmp",
         path.file_name().and_then(|n| n.to_str()).unwrap_or("entry"),
         std::process::id(),
-        std::thread::current().id()
     ));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
