@@ -19,6 +19,7 @@ use model_description::{Access, Causality, Value, VarType, Variable, LOG_CATEGOR
 
 use crate::phase::{Call, Phase};
 use crate::state::{Snapshot, SnapshotData, SNAPSHOT_TAG};
+use crate::workers::Workers;
 
 /// fmi2Status values.
 pub mod status {
@@ -115,6 +116,39 @@ pub struct Instance {
     solved_for: Option<Loads>,
     /// Strings returned by fmi2GetString, valid until the next call.
     strings: Vec<CString>,
+    /// The threads that build and solve the model: the instance's own, joined when it is
+    /// dropped (fmi2FreeInstance), so that none outlives it.
+    workers: Workers,
+}
+
+/// Where a build run by the workers posts each wheel and its result for the host's thread.
+#[derive(Default)]
+struct Mailbox {
+    inbox: std::sync::Mutex<Inbox>,
+    posted: std::sync::Condvar,
+}
+
+#[derive(Default)]
+struct Inbox {
+    wheels: Vec<WheelBuilt>,
+    built: Option<grinding_contact::Result<ContactModel>>,
+}
+
+impl Mailbox {
+    fn post(&self, post: impl FnOnce(&mut Inbox)) {
+        // A poisoned lock only means a panic elsewhere while it was held; the inbox is whole.
+        post(&mut self.inbox.lock().unwrap_or_else(|e| e.into_inner()));
+        self.posted.notify_one();
+    }
+
+    /// Waits for posts: the wheels built since the last call, and the result once there.
+    fn wait(&self) -> (Vec<WheelBuilt>, Option<grinding_contact::Result<ContactModel>>) {
+        let mut inbox = self.inbox.lock().unwrap_or_else(|e| e.into_inner());
+        while inbox.wheels.is_empty() && inbox.built.is_none() {
+            inbox = self.posted.wait(inbox).unwrap_or_else(|e| e.into_inner());
+        }
+        (std::mem::take(&mut inbox.wheels), inbox.built.take())
+    }
 }
 
 /// " (FMU variable X)" when the library error concerns a parameter or load: its path is the
@@ -175,6 +209,7 @@ impl Instance {
             dirty: true,
             failed_build: None,
             strings: Vec::new(),
+            workers: Workers::default(),
         }
     }
 
@@ -216,52 +251,56 @@ impl Instance {
         false
     }
 
-    /// Builds the ensemble. With logSolver on, each wheel is logged as it is built: the build
-    /// runs as a job on the rayon pool that builds the wheels anyway (no thread of its own per
-    /// build; a panic comes back as an error), and this, the host's thread, makes the logger
-    /// calls.
-    fn build_model(&self) -> grinding_contact::Result<ContactModel> {
+    /// Builds the ensemble on the instance's workers. With logSolver on, each wheel is logged
+    /// as it is built: the build runs as a job of the workers that build the wheels anyway (a
+    /// panic comes back as an error), and this, the host's thread, makes the logger calls.
+    fn build_model(&mut self) -> grinding_contact::Result<ContactModel> {
+        let parameters = &self.parameters;
         if !self.enabled[category::SOLVER] {
-            return ContactModel::build(&self.parameters);
+            return self
+                .workers
+                .install(|| ContactModel::build(parameters))
+                .map_err(grinding_contact::Error::Solver)?;
         }
-        enum Message {
-            Wheel(WheelBuilt),
-            Done(Box<grinding_contact::Result<ContactModel>>),
-        }
-        let (sender, receiver) = std::sync::mpsc::channel::<Message>();
-        let parameters = self.parameters.clone();
-        rayon::spawn(move || {
-            let progress = sender.clone();
-            let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                ContactModel::build_with_progress(&parameters, &|w| {
-                    let _ = progress.send(Message::Wheel(*w));
-                })
-            }))
-            .unwrap_or_else(|_| Err(grinding_contact::Error::Solver("the model build panicked".into())));
-            let _ = sender.send(Message::Done(Box::new(built)));
-        });
-        for message in receiver {
-            match message {
-                Message::Wheel(w) => self.log(
-                    status::OK,
-                    category::SOLVER,
-                    &format!(
-                        "wheel {} of {} built (seed {}, {:.2} s{})",
-                        w.built,
-                        w.total,
-                        w.seed,
-                        w.seconds,
-                        match (w.model_from_cache, w.packing_from_cache) {
+        let mailbox = Mailbox::default();
+        let (host, name) = (&self.host, &self.name);
+        self.workers
+            .in_place_scope(|scope| {
+                scope.spawn(|_| {
+                    let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        ContactModel::build_with_progress(parameters, &|w| {
+                            mailbox.post(|inbox| inbox.wheels.push(*w))
+                        })
+                    }))
+                    .unwrap_or_else(|_| {
+                        Err(grinding_contact::Error::Solver("the model build panicked".into()))
+                    });
+                    mailbox.post(|inbox| inbox.built = Some(built));
+                });
+                loop {
+                    let (wheels, built) = mailbox.wait();
+                    for w in wheels {
+                        let source = match (w.model_from_cache, w.packing_from_cache) {
                             (true, _) => ", from the cache of built wheels",
                             (false, true) => ", packing from the cache",
                             (false, false) => "",
-                        }
-                    ),
-                ),
-                Message::Done(built) => return *built,
-            }
-        }
-        Err(grinding_contact::Error::Solver("the model build ended without a result".into()))
+                        };
+                        host.log(
+                            name,
+                            status::OK,
+                            category::SOLVER,
+                            &format!(
+                                "wheel {} of {} built (seed {}, {:.2} s{source})",
+                                w.built, w.total, w.seed, w.seconds
+                            ),
+                        );
+                    }
+                    if let Some(built) = built {
+                        return built;
+                    }
+                }
+            })
+            .map_err(grinding_contact::Error::Solver)?
     }
 
     /// fmi2SetDebugLogging.
@@ -361,7 +400,7 @@ impl Instance {
         let loads = self.loads;
         let model = self.model.as_mut().ok_or_else(|| "no model built (internal)".to_string())?;
         let started = std::time::Instant::now();
-        let outputs = model.solve(&loads).map_err(|e| {
+        let outputs = self.workers.install(|| model.solve(&loads))?.map_err(|e| {
             format!(
                 "no balanced state for Fn = {} N/m, Ft = {} N/m, a = {} m: {e}{}",
                 loads.normal_force,

@@ -8,7 +8,7 @@
 //! the variable table of `model_description`, [`state`] the FMU state and its serialised
 //! form, `uri` the resource location. The layer knows no physics: it calls
 //! `ContactModel::build` and `ContactModel::solve`. No process-wide state: every datum lives
-//! in an instance.
+//! in an instance, the threads too (`workers`: each instance's pool, joined when it is freed).
 
 //!
 //! Public: the C ABI, the phase table and the state's serialised form (the tests in `tests/`
@@ -19,3 +19,4 @@ pub(crate) mod instance;
 pub mod phase;
 pub mod state;
 pub(crate) mod uri;
+pub(crate) mod workers;
