@@ -307,15 +307,52 @@ mod tests {
 
     #[test]
     fn random_strings_never_panic_and_accepted_ones_round_trip() {
+        // Half the strings are spelled by the grammar (valid parts, each letter in either case,
+        // whitespace around), half are random characters; one in two then gets one random
+        // edit. Random characters alone spell a valid designation too rarely for the round
+        // trip to be tested, hence the count of accepted strings asserted at the end.
         let alphabet: Vec<char> = "AWGCVBIKZ0123456789 aiv-.\u{e9}\u{1F600}\t".chars().collect();
+        let spaces = ["", "", " ", "\t", "\n ", "\u{3000}"];
         let mut rng = ChaCha8Rng::seed_from_u64(525);
+        let mut accepted = 0;
         for _ in 0..20_000 {
-            let len = rng.random_range(0..12);
-            let text: String = (0..len).map(|_| alphabet[rng.random_range(0..alphabet.len())]).collect();
+            let mut chars: Vec<char> = if rng.random_bool(0.5) {
+                let (code, _) = ABRASIVES[rng.random_range(0..ABRASIVES.len())];
+                let mesh = FEPA_F_MACROGRITS[rng.random_range(0..FEPA_F_MACROGRITS.len())];
+                let grade = char::from(rng.random_range(SOFTEST_GRADE as u8..=HARDEST_GRADE as u8));
+                let structure = rng.random_range(0..=MAX_STRUCTURE);
+                let before = spaces[rng.random_range(0..spaces.len())];
+                let after = spaces[rng.random_range(0..spaces.len())];
+                format!("{before}{code}{mesh}{grade}{structure}V{after}")
+                    .chars()
+                    .map(|c| if rng.random_bool(0.5) { c.to_ascii_lowercase() } else { c })
+                    .collect()
+            } else {
+                let len = rng.random_range(0..12);
+                (0..len).map(|_| alphabet[rng.random_range(0..alphabet.len())]).collect()
+            };
+            if rng.random_bool(0.5) {
+                let at = rng.random_range(0..=chars.len());
+                let c = alphabet[rng.random_range(0..alphabet.len())];
+                match rng.random_range(0..3) {
+                    0 => chars.insert(at, c),
+                    _ if at == chars.len() => {}
+                    1 => chars[at] = c,
+                    _ => {
+                        chars.remove(at);
+                    }
+                }
+            }
+            let text: String = chars.into_iter().collect();
             if let Ok(d) = Designation::parse(&text) {
-                assert_eq!(d.to_string(), text.trim().to_ascii_uppercase());
+                accepted += 1;
+                assert_eq!(d.to_string(), text.trim().to_ascii_uppercase(), "{text:?}");
             }
         }
+        assert!(
+            accepted >= 6_000,
+            "only {accepted} of 20,000 strings accepted: the round trip is barely tested"
+        );
     }
 
     #[test]
