@@ -805,12 +805,12 @@ mod tests {
     #[test]
     fn a_single_grit_carries_the_whole_load_with_the_shaw_penetration() {
         let grit = [Candidate { peak: Vector3::new(0.0, 0.0, 0.0), depth: 0.0, sharpness: 29e-6 }];
-        let state =
-            solve(&grit, &mut RigidWheel, &settings(0.890_171 * 0.5f64.atan().sin() / 0.49f64.atan().sin()))
-                .unwrap();
+        // The hand-computed force at mu 0.49 for 5 um; the settings use mu 0.5, force scaled alike.
+        let force =
+            crate::contact::law::tests::HAND_COMPUTED_FORCE * 0.5f64.atan().sin() / 0.49f64.atan().sin();
+        let state = solve(&grit, &mut RigidWheel, &settings(force)).unwrap();
         assert_eq!(state.contacts.len(), 1);
-        // f = 0.890171 N at mu 0.49 for 5 um; the settings use mu 0.5, force scaled alike.
-        assert!((state.peak_penetration - 5e-6).abs() < 1e-10, "{}", state.peak_penetration);
+        assert!((state.peak_penetration - 5e-6).abs() < 1e-9 * 5e-6, "{}", state.peak_penetration);
         assert!(state.residual < 1e-12);
     }
 

@@ -112,10 +112,15 @@ impl GritLaw for ShawLaw {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     const SINE: ShawFactorReading = ShawFactorReading::SineAsPrinted;
+
+    /// Eq. 21 by hand for rho_s 29 um, delta 5 um, sigma_y 810 MPa, mu 0.49 (sine reading):
+    /// a^2 = 2*29*5 - 25 = 265 um^2; sin(atan 0.49) = 0.49/sqrt(1.2401) = 0.44001525;
+    /// f = 3 * 810e6 * pi * 265e-12 * 0.44001525 = 0.890163426 N [N].
+    pub(crate) const HAND_COMPUTED_FORCE: f64 = 0.890_163_426;
 
     #[test]
     fn the_cosine_reading_carries_the_normal_share_of_the_hardness_resultant() {
@@ -131,11 +136,9 @@ mod tests {
 
     #[test]
     fn shaw_force_matches_a_hand_computation() {
-        // rho_s 29 um, delta 5 um, sigma_y 810 MPa, mu 0.49:
-        // a^2 = 2*29*5 - 25 = 265 um^2; sin(atan 0.49) = 0.49/sqrt(1.2401) = 0.440015
-        // f = 3 * 810e6 * pi * 265e-12 * 0.440015 = 0.890171 N.
         let f = shaw_force(5e-6, 29e-6, 810e6, 0.49, SINE);
-        assert!((f - 0.890_171).abs() < 1e-5, "{f}");
+        // The constant has 9 digits: its rounding is below 1e-9 of it.
+        assert!((f - HAND_COMPUTED_FORCE).abs() < 1e-9 * HAND_COMPUTED_FORCE, "{f}");
     }
 
     #[test]
