@@ -1,6 +1,7 @@
 //! The data shipped in `data/` are byte-for-byte copies of the project's shared reference data
-//! (`../shared/data`, or the directory in `GRINDING_CONTACT_SHARED_DATA`), when that directory
-//! exists. The product itself never reads `../shared`.
+//! (`../shared/data`, or the directory in `GRINDING_CONTACT_SHARED_DATA`). The product itself
+//! never reads `../shared`. Without that directory the test fails, unless `GC_ALLOW_SKIPS=1`
+//! says that a checkout without the shared data is meant (the test then passes, saying so).
 
 use std::path::Path;
 
@@ -13,7 +14,14 @@ fn shipped_data_files_equal_the_shared_reference_copies() {
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|| root.join("../shared/data"));
     if !shared.is_dir() {
-        println!("skipped: {} does not exist (nothing to compare against)", shared.display());
+        let allowed = std::env::var("GC_ALLOW_SKIPS").is_ok_and(|v| v == "1");
+        assert!(
+            allowed,
+            "{} does not exist: nothing to compare data/ against (set GRINDING_CONTACT_SHARED_DATA to the \
+             shared data, or GC_ALLOW_SKIPS=1 to pass without the comparison)",
+            shared.display()
+        );
+        println!("skipped (GC_ALLOW_SKIPS=1): {} does not exist", shared.display());
         return;
     }
     for name in SHIPPED {

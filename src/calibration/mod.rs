@@ -406,12 +406,14 @@ mod tests {
     }
 
     #[test]
-    fn calibrated_row_hits_the_target_poisson_ratio_on_average() {
+    fn calibrated_row_is_consistent_with_the_specimens_it_was_fitted_on() {
+        // A consistency check of the fit's bookkeeping, not a validation: it re-reads the
+        // specimens the row was fitted on. The row's r_mu is where their mean curve crosses
+        // nu_s, so each specimen's own interpolated nu there must average to nu_s, and the
+        // row's E_mu / E_s must undo the specimens' mean modulus ratio.
         let report = run_with_threads(2);
         for c in &report.calibrations {
             let size = &c.sizes[0];
-            // The row's r_mu is where the mean curve crosses nu_s; each specimen's own
-            // interpolated nu there averages to the same value.
             assert!((size.poisson_ratio_mean - c.poisson_ratio).abs() < 1e-3, "{size:?}");
             assert!((c.row.modulus_ratio * size.modulus_ratio_mean - 1.0).abs() < 0.01, "{:?}", c.row);
         }

@@ -38,6 +38,15 @@ def target_dir():
 FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR = 0, 1, 2, 3
 
 
+def skip_or_fail(reason):
+    """A test that cannot run here (a tool or library missing) fails, so that CI never counts
+    it as a pass; GC_ALLOW_SKIPS=1 makes it a skip instead, for a machine that is meant to
+    lack it."""
+    if os.environ.get("GC_ALLOW_SKIPS") == "1":
+        pytest.skip(f"{reason} (GC_ALLOW_SKIPS=1)")
+    pytest.fail(f"{reason}: install it, or set GC_ALLOW_SKIPS=1 to skip this test")
+
+
 class Log:
     """A host logger that records (status, category, message) of every call."""
 

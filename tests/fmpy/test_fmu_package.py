@@ -15,7 +15,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from conftest import ROOT, target_dir
+from conftest import ROOT, skip_or_fail, target_dir
 
 FMI2_FUNCTIONS = {
     "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
@@ -87,7 +87,7 @@ def test_variables_of_the_contract_are_declared_with_their_types(model):
 def test_binary_exports_exactly_the_fmi2_functions(model):
     nm = shutil.which("nm")
     if nm is None:
-        pytest.skip("nm (binutils) is not installed")
+        skip_or_fail("nm (binutils) is not installed")
     so = f"{model.unzipdir}/binaries/linux64/GrindingContact.so"
     out = subprocess.run([nm, "-D", "--defined-only", so], capture_output=True, text=True, check=True).stdout
     symbols = {line.split()[-1] for line in out.splitlines() if line.strip()}

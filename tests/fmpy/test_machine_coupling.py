@@ -121,7 +121,11 @@ def test_steady_pass_equals_grinding_contact_alone_at_the_same_loads(system, run
     # Measured 2026-12-16: 1.00386e-5 m against 1.00530e-5 m predicted (0.14%), infeed 1e-5 m
     # (before the ordering change: 9.8502e-6 against 9.8607e-6).
     assert steady.depth == pytest.approx(predicted, rel=0.005)
-    assert steady.normal_force == pytest.approx(k_g * steady.depth, rel=1e-9)
+    # A consistency check, not a result: the machine model sets F_n' = K_g a_e by construction
+    # (docs/MACHINE.md M2), so this only checks that the pass table reads the series it was
+    # computed from. The checks against something independent are the depth against the
+    # springs-in-series prediction above and the contact's outputs against a run alone below.
+    assert steady.normal_force == pytest.approx(k_g * steady.depth, rel=1e-9), "pass table inconsistent"
     assert steady.deflection == pytest.approx(steady.normal_force / value("machineStiffness"), rel=0.01)
 
     k = steady.steps[len(steady.steps) // 2]  # the contact's outputs at k answer the loads of k - 1
