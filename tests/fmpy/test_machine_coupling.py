@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import FMU_PATH, ROOT, Log, Model
+from conftest import FMU_PATH, ROOT, Log, Model, skip_or_fail
 
 sys.path.insert(0, str(ROOT / "machine"))
 import analysis  # noqa: E402
@@ -223,9 +223,9 @@ def test_machine_fmu_runs_in_a_c_host_with_libpython_preloaded(system, tmp_path)
     names = [sysconfig.get_config_var(n) for n in ("INSTSONAME", "LDLIBRARY") if sysconfig.get_config_var(n)]
     libpython = next((libdir / n for n in names if (libdir / n).is_file()), libdir / names[0])
     if not sysconfig.get_config_var("Py_ENABLE_SHARED") or not libpython.is_file():
-        pytest.skip(f"this Python has no shared libpython ({libpython}) to preload")
+        skip_or_fail(f"this Python has no shared libpython ({libpython}) to preload")
     if shutil.which("gcc") is None:
-        pytest.skip("no gcc to build the C host")
+        skip_or_fail("no gcc to build the C host")
     structure, _, value = system
     fmu = structure.simulators["machine"].source
     unzipped = tmp_path / "fmu"
