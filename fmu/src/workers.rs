@@ -123,11 +123,20 @@ impl Workers {
         // Dropping the pool tells its threads to stop once they are out of work; nothing is
         // queued by then (every job of an instance is waited for inside the call that made it).
         drop(self.pool.take());
+        let started = !self.threads.is_empty();
         for thread in self.threads.drain(..) {
             // SAFETY: a thread this module created and has not joined yet. Its return value is
             // null; an error (none is possible for a joinable thread joined once) leaves
             // nothing to do.
             unsafe { libc::pthread_join(thread, std::ptr::null_mut()) };
+        }
+        if started {
+            // The threads allocated the model in malloc arenas of their own, which glibc keeps
+            // for the next threads, free memory included: give the free pages back to the
+            // system, or a host that loads fresh copies again and again would see its resident
+            // memory grow by what the arenas hold.
+            // SAFETY: malloc_trim only releases memory no allocation uses.
+            unsafe { libc::malloc_trim(0) };
         }
     }
 }
