@@ -1,6 +1,7 @@
 //! Load, instantiate, use, free, unload, 1,000 times: the process's resident memory stays
 //! flat. Then 1,000 instantiate/free cycles within one load. The first cycle initialises (the
-//! library's worker threads start) so that unloading after real work is tried too.
+//! instance's worker threads start) so that unloading after real work is tried too: after it
+//! no thread of the library runs and the library is no longer mapped.
 
 use serde_json::json;
 
@@ -18,8 +19,13 @@ fn resident_bytes() -> i64 {
     pages * unsafe { libc::sysconf(libc::_SC_PAGESIZE) } as i64
 }
 
-fn library_mapped() -> bool {
-    std::fs::read_to_string("/proc/self/maps").is_ok_and(|m| m.contains("libGrindingContact"))
+fn library_mapped(path: &std::path::Path) -> bool {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    std::fs::read_to_string("/proc/self/maps").is_ok_and(|m| m.contains(&name))
+}
+
+fn threads() -> usize {
+    std::fs::read_dir("/proc/self/task").map(|d| d.count()).unwrap_or(0)
 }
 
 /// One use of an instance without initialisation: parameters, a state, its bytes, back.
@@ -43,6 +49,7 @@ fn use_once(fmu: &Fmu, k: usize) -> Result<(), String> {
 
 pub fn run(rec: &mut Recorder) {
     let path = library_path();
+    let threads_before = threads();
     rec.case("load, initialise, step, free, unload", || {
         let fmu = Fmu::load(&path).expect("dlopen");
         let a = Instance::new(&fmu, "first");
@@ -54,11 +61,21 @@ pub fn run(rec: &mut Recorder) {
         if a.do_step(0.0, 1.0) != OK {
             problems.push(format!("step: {}", a.log.text()));
         }
+        let with_instance = threads();
         drop(a);
+        if threads() != threads_before {
+            problems.push(format!(
+                "{} threads after fmi2FreeInstance, {threads_before} before the load ({with_instance} with the instance)",
+                threads()
+            ));
+        }
         drop(fmu);
+        if library_mapped(&path) {
+            problems.push("the library is still mapped after dlclose".into());
+        }
         Outcome::new("done", problems)
     });
-    rec.figure("library_still_mapped_after_dlclose", json!(library_mapped()));
+    rec.figure("library_still_mapped_after_dlclose", json!(library_mapped(&path)));
     let mut samples = Vec::new();
     for k in 0..CYCLES {
         if matches!(k, 0 | 10 | 100 | 250 | 500 | 750) {
