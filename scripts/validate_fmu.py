@@ -29,8 +29,11 @@ import subprocess
 import sys
 import time
 
+import ctypes
+
 import numpy as np
 from fmpy import simulate_fmu
+from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 FMU_DEFAULT = ROOT / "target" / "fmu" / "GrindingContact.fmu"
@@ -40,6 +43,35 @@ INPUTS = ("Fn", "Ft", "a")
 # are written with this filler and listed under "_not_from_fmu" of each case.
 NOT_FROM_FMU = {"tip_overloaded": False}
 INDEXED = re.compile(r"^(\w+)\[(\d+)\]$")
+
+
+# fmpy's native logging proxy (fmpy/logging: addLoggerProxy, logMessage) keeps one
+# process-wide pointer, s_logger, to the logger of the last simulate_fmu(logger=...) call, and
+# that logger's ctypes callback is freed when the call returns. Every FMU instance of the
+# process that logs through fmpy's default callbacks afterwards (FMU2Slave.instantiate() without
+# callbacks) calls freed memory: the segfault in fmi2ExitInitializationMode of docs/ROBUSTNESS.md.
+# simulate_logged points the proxy back at a callback of fmpy's own printLogMessage that lives
+# as long as the process.
+_PROXY_LOGGER = fmi2CallbackLoggerTYPE(printLogMessage)
+_PROXY_CALLBACKS = fmi2CallbackFunctions()
+
+
+def restore_fmpy_logger_proxy():
+    """Points fmpy's process-wide logging proxy at a logger that outlives every simulation."""
+    from fmpy.logging import addLoggerProxy
+
+    # addLoggerProxy takes the struct's logger as its target and writes the proxy in its place
+    # (and does nothing when it finds the proxy there): the live callback goes in each time.
+    _PROXY_CALLBACKS.logger = _PROXY_LOGGER
+    addLoggerProxy(ctypes.byref(_PROXY_CALLBACKS))
+
+
+def simulate_logged(fmu, logger, **arguments):
+    """fmpy's simulate_fmu with `logger`, leaving fmpy's logging proxy on a live logger."""
+    try:
+        return simulate_fmu(str(fmu), logger=logger, **arguments)
+    finally:
+        restore_fmpy_logger_proxy()
 
 
 def target_dir():
@@ -129,9 +161,8 @@ def simulate(fmu, cases):
         label = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"][status]
         log.append(f"{label}: {message.decode('utf-8', 'replace')}")
 
-    result = simulate_fmu(str(fmu), start_time=0.0, stop_time=float(n), output_interval=1.0,
-                          input=input_table(cases), start_values=start_values, output=names,
-                          logger=logger)
+    result = simulate_logged(fmu, logger, start_time=0.0, stop_time=float(n), output_interval=1.0,
+                             input=input_table(cases), start_values=start_values, output=names)
     times = [float(t) for t in result["time"]]
     if times != [float(k) for k in range(n + 1)]:
         raise RuntimeError(f"simulate_fmu recorded at {times}, expected 0 .. {n} s")

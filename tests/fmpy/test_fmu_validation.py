@@ -12,6 +12,7 @@ import importlib.util
 import json
 import os
 import subprocess
+import sys
 
 import pytest
 
@@ -139,3 +140,53 @@ def test_grindcontact_reads_the_written_fmu_outputs_back_bit_for_bit(group_m, tm
             o["effective_depth"] * 1e6, o["peak_penetration"] * 1e6, o["deflection_max"] * 1e6)
         assert (r["n_contacts"], r["f_grit_mean_n"], r["f_grit_max_n"], r["residual"], r["converged"]) == (
             o["contacts_mean"], o["force_mean"], o["force_max"], o["residual"], o["converged"])
+
+
+LATE_LOGGER_CHILD = """
+import gc, importlib.util, sys
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+fmu, script, fixed = sys.argv[1], sys.argv[2], sys.argv[3] == "fixed"
+spec = importlib.util.spec_from_file_location("validate_fmu", script)
+validate_fmu = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(validate_fmu)
+heard = []
+logger = lambda component, name, status, category, message: heard.append(message)
+arguments = dict(stop_time=1.0, output_interval=1.0, start_values={"nWheels": 1, "h_s": 0.003, "b_s": 0.0015})
+if fixed:
+    validate_fmu.simulate_logged(fmu, logger, **arguments)
+else:
+    validate_fmu.simulate_fmu(fmu, logger=logger, **arguments)
+del logger
+gc.collect()
+during = len(heard)
+# A later instance with fmpy's default callbacks, and a refused value: the FMU logs an error.
+description = read_model_description(fmu)
+slave = FMU2Slave(guid=description.guid, unzipDirectory=extract(fmu), instanceName="later",
+                  modelIdentifier=description.coSimulation.modelIdentifier)
+slave.instantiate()
+fn = next(v.valueReference for v in description.modelVariables if v.name == "Fn")
+try:
+    slave.setReal([fn], [-1.0])
+except Exception:
+    pass
+slave.freeInstance()
+print("messages to the finished simulation's logger:", len(heard) - during, flush=True)
+"""
+
+
+def test_a_logged_simulation_leaves_fmpys_logging_proxy_on_a_live_logger(model, tmp_path):
+    """fmpy keeps one process-wide pointer to the logger of the last simulate_fmu(logger=...),
+    freed when the call returns: the next instance that logs through fmpy's default callbacks
+    called freed memory (the segfault of tests/fmpy in one process). scripts/validate_fmu.py's
+    simulate_logged points it back at fmpy's own printLogMessage. Without it ("unfixed") the
+    child crashes or its message reaches the finished simulation's logger."""
+    script = tmp_path / "late_logger.py"
+    script.write_text(LATE_LOGGER_CHILD)
+    run = subprocess.run([sys.executable, str(script), str(model.path), str(ROOT / "scripts" / "validate_fmu.py"),
+                          "fixed"], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "messages to the finished simulation's logger: 0" in run.stdout, run.stdout
+    # fmpy's printLogMessage printed the error: the proxy called a live logger.
+    assert "[ERROR] fmi2SetReal: Fn = -1" in run.stdout, run.stdout
