@@ -243,6 +243,16 @@ const STAGNATION: usize = 8;
 /// Smallest relaxation factor of the fixed point.
 const MIN_RELAXATION: f64 = 1.0 / 1048576.0;
 
+/// Passes after a first that did not balance, each from where the last stopped with half its
+/// starting step (`solve_from`).
+const RECOVERY_PASSES: usize = 6;
+
+/// Reactions a recovery pass keeps to test the forces against their convex hull.
+const RECENT_REACTIONS: usize = 8;
+
+/// Frank-Wolfe steps of [`hull_distance`].
+const HULL_STEPS: usize = 200;
+
 /// Solves the balanced state of `candidates` under `settings`, the iteration starting from
 /// no grit force.
 pub fn solve(
@@ -288,83 +298,129 @@ pub(crate) fn solve_from(
     }
     let mut forces = initial.to_vec();
     let mut hint: Option<f64> = None;
-    let mut relaxation = 1.0;
-    let mut previous_change = f64::INFINITY;
-    let mut growing = 0;
-    let (mut best_change, mut since_best) = (f64::INFINITY, 0);
-    let mut iterations = 0;
-    let mut converged = false;
-    // The previous iteration's reaction, and the distance of the forces from the segment
-    // between it and the current one where that is what ended the iteration.
-    let mut previous_reaction: Option<Vec<f64>> = None;
-    let mut set_valued: Option<f64> = None;
     let mut combined: CombinedColumns = vec![None; n];
-    while iterations < settings.max_iterations {
-        iterations += 1;
-        let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio, &mut combined)?;
-        let reaction = react(candidates, &peaks, settings, hint)?;
-        hint = Some(reaction.face);
-        if !compliance.is_rigid() {
-            let missing: Vec<usize> =
-                (0..n).filter(|&j| reaction.forces[j] > 0.0 && compliance.column(j).is_none()).collect();
-            if !missing.is_empty() {
-                compliance.ensure_columns(&missing)?;
+    let mut iterations = 0;
+    let mut first_relaxation = 1.0;
+    // A pass ends when the forces stop changing (or settle between two alternating reactions)
+    // or after max_iterations. The reported state is then the reaction to the final forces; at
+    // a grit on the edge of the band that reaction can jump away from forces that had stopped
+    // changing, or a two-cycle can outlast the pass. Such a pass is not accepted: the
+    // iteration goes on from where it stopped, with the step halved (RECOVERY_PASSES more at
+    // most). A pass that balances is the last, so a state balanced by the first pass is the
+    // one it always was.
+    let (peaks, mut reaction, set_valued, converged) = loop {
+        let pass_start = iterations;
+        let mut relaxation = first_relaxation;
+        let mut previous_change = f64::INFINITY;
+        let mut growing = 0;
+        let (mut best_change, mut since_best) = (f64::INFINITY, 0);
+        let mut converged = false;
+        // The previous iteration's reaction, and the distance of the forces from the segment
+        // between it and the current one where that is what ended the iteration.
+        let mut previous_reaction: Option<Vec<f64>> = None;
+        let mut set_valued: Option<f64> = None;
+        // In a recovery pass, the last reactions: several grits on the edge of the band make
+        // the reactions cycle through more than two states, and the settled forces lie in
+        // their convex hull rather than on a segment.
+        let mut recent: Vec<Vec<f64>> = Vec::new();
+        while iterations - pass_start < settings.max_iterations {
+            iterations += 1;
+            let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio, &mut combined)?;
+            let reaction = react(candidates, &peaks, settings, hint)?;
+            hint = Some(reaction.face);
+            if !compliance.is_rigid() {
+                let missing: Vec<usize> =
+                    (0..n).filter(|&j| reaction.forces[j] > 0.0 && compliance.column(j).is_none()).collect();
+                if !missing.is_empty() {
+                    compliance.ensure_columns(&missing)?;
+                }
             }
-        }
-        let change = forces.iter().zip(&reaction.forces).map(|(a, b)| (a - b).abs()).sum::<f64>();
-        if change <= settings.tolerance * total {
-            forces = reaction.forces;
-            converged = true;
-            break;
-        }
-        // A grit whose entry into the band moves the balance past its own entry has no
-        // single-valued reaction: the reactions of two neighbouring iterates alternate, and the
-        // relaxed forces settle between them. They are balanced (the set-valued reading of the
-        // discontinuous law, as at a jump of the face level in `react`) once they lie, to the
-        // tolerance, on the segment between the two reactions, and the relaxed step has become
-        // smaller than the tolerance (so that the two iterates are neighbours to it).
-        if let Some(previous) = &previous_reaction {
-            let gap = segment_distance(&forces, previous, &reaction.forces);
-            if relaxation * change <= settings.tolerance * total && gap <= settings.tolerance * total {
-                set_valued = Some(gap);
+            let change = forces.iter().zip(&reaction.forces).map(|(a, b)| (a - b).abs()).sum::<f64>();
+            if change <= settings.tolerance * total {
+                forces = reaction.forces;
+                converged = true;
+                break;
+            }
+            // A grit whose entry into the band moves the balance past its own entry has no
+            // single-valued reaction: the reactions of two neighbouring iterates alternate, and the
+            // relaxed forces settle between them. They are balanced (the set-valued reading of the
+            // discontinuous law, as at a jump of the face level in `react`) once they lie, to the
+            // tolerance, on the segment between the two reactions, and the relaxed step has become
+            // smaller than the tolerance (so that the two iterates are neighbours to it).
+            if let Some(previous) = &previous_reaction {
+                let gap = segment_distance(&forces, previous, &reaction.forces);
+                if relaxation * change <= settings.tolerance * total && gap <= settings.tolerance * total {
+                    set_valued = Some(gap);
+                    converged = true;
+                    break;
+                }
+            }
+            if pass_start > 0 {
+                if recent.len() == RECENT_REACTIONS {
+                    recent.remove(0);
+                }
+                recent.push(reaction.forces.clone());
+                if recent.len() == RECENT_REACTIONS && relaxation * change <= settings.tolerance * total {
+                    let gap = hull_distance(&forces, &recent);
+                    if gap <= settings.tolerance * total {
+                        set_valued = Some(gap);
+                        converged = true;
+                        break;
+                    }
+                }
+            }
+            // Halve the step when the change stops shrinking: three growing changes in a row, or
+            // no new smallest change in STAGNATION iterations (a two-cycle of a grit at the end of
+            // the band, whose entry unloads the others enough to lift the face past it).
+            if change < best_change {
+                best_change = change;
+                since_best = 0;
+            } else {
+                since_best += 1;
+            }
+            if change >= previous_change {
+                growing += 1;
+            } else {
+                growing = 0;
+            }
+            // A recovery pass halves no further than a step of half the tolerance: smaller
+            // steps would only slow the forces on their way into the hull of the reactions.
+            let floor = if pass_start > 0 { 0.5 * settings.tolerance * total / change } else { 0.0 };
+            if (growing >= 3 || since_best >= STAGNATION) && relaxation > floor {
+                relaxation = (relaxation * 0.5_f64).max(MIN_RELAXATION);
+                growing = 0;
+                since_best = 0;
+            }
+            previous_change = change;
+            for (f, g) in forces.iter_mut().zip(&reaction.forces) {
+                *f += relaxation * (g - *f);
+            }
+            previous_reaction = Some(reaction.forces);
+            if compliance.is_rigid() {
+                // A rigid wheel is balanced by the first reaction.
                 converged = true;
                 break;
             }
         }
-        // Halve the step when the change stops shrinking: three growing changes in a row, or
-        // no new smallest change in STAGNATION iterations (a two-cycle of a grit at the end of
-        // the band, whose entry unloads the others enough to lift the face past it).
-        if change < best_change {
-            best_change = change;
-            since_best = 0;
-        } else {
-            since_best += 1;
+        // The state the final forces produce, and how far it is from them; a set-valued
+        // balance reports the settled forces themselves.
+        let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio, &mut combined)?;
+        let reaction = react(candidates, &peaks, settings, hint)?;
+        let mismatch: f64 = match set_valued {
+            Some(gap) => gap,
+            None => forces.iter().zip(&reaction.forces).map(|(a, b)| (a - b).abs()).sum(),
+        };
+        let carried: f64 = match set_valued {
+            Some(_) => forces.iter().sum(),
+            None => reaction.forces.iter().sum(),
+        };
+        let residual = ((carried - total).abs()).max(mismatch) / total;
+        let balanced = converged && residual <= settings.tolerance.max(1e-12) * 10.0;
+        if balanced || compliance.is_rigid() || first_relaxation <= 0.5f64.powi(RECOVERY_PASSES as i32) {
+            break (peaks, reaction, set_valued, converged);
         }
-        if change >= previous_change {
-            growing += 1;
-        } else {
-            growing = 0;
-        }
-        if growing >= 3 || since_best >= STAGNATION {
-            relaxation = (relaxation * 0.5_f64).max(MIN_RELAXATION);
-            growing = 0;
-            since_best = 0;
-        }
-        previous_change = change;
-        for (f, g) in forces.iter_mut().zip(&reaction.forces) {
-            *f += relaxation * (g - *f);
-        }
-        previous_reaction = Some(reaction.forces);
-        if compliance.is_rigid() {
-            // A rigid wheel is balanced by the first reaction.
-            converged = true;
-            break;
-        }
-    }
-    // Report the state the final forces produce, and how far it is from them; a set-valued
-    // balance reports the settled forces themselves.
-    let peaks = loaded_peaks(candidates, compliance, &forces, settings.force_ratio, &mut combined)?;
-    let mut reaction = react(candidates, &peaks, settings, hint)?;
+        first_relaxation *= 0.5;
+    };
     let mismatch: f64 = match set_valued {
         Some(gap) => {
             reaction.forces.clone_from(&forces);
@@ -394,6 +450,36 @@ pub(crate) fn solve_from(
 
 /// L1 distance of `x` from the nearest point of the segment [a, b] in the Euclidean sense
 /// (an upper bound of the L1 distance from the segment).
+/// L1 norm of `x` less its nearest point (Euclidean, by Frank-Wolfe steps on the weights) in
+/// the convex hull of `points`: an upper bound of the L1 distance from the hull (0 points: the
+/// L1 norm of `x`).
+fn hull_distance(x: &[f64], points: &[Vec<f64>]) -> f64 {
+    let Some(first) = points.first() else { return x.iter().map(|v| v.abs()).sum() };
+    let mut nearest = first.clone();
+    for step in 0..HULL_STEPS {
+        // The vertex that most lowers |x - nearest|^2 along it.
+        let slope =
+            |p: &Vec<f64>| p.iter().zip(&nearest).zip(x).map(|((p, q), x)| (p - q) * (q - x)).sum::<f64>();
+        let Some(vertex) = points.iter().min_by(|a, b| slope(a).total_cmp(&slope(b))) else { break };
+        if slope(vertex) >= 0.0 {
+            break;
+        }
+        let (mut along, mut length) = (0.0, 0.0);
+        for ((p, q), x) in vertex.iter().zip(&nearest).zip(x) {
+            along += (x - q) * (p - q);
+            length += (p - q) * (p - q);
+        }
+        let t = if length > 0.0 { (along / length).clamp(0.0, 1.0) } else { 0.0 };
+        if t == 0.0 && step > 0 {
+            break;
+        }
+        for (q, p) in nearest.iter_mut().zip(vertex) {
+            *q += t * (p - *q);
+        }
+    }
+    x.iter().zip(&nearest).map(|(x, q)| (x - q).abs()).sum()
+}
+
 fn segment_distance(x: &[f64], a: &[f64], b: &[f64]) -> f64 {
     let (mut along, mut length) = (0.0, 0.0);
     for ((x, a), b) in x.iter().zip(a).zip(b) {
