@@ -27,7 +27,10 @@ from conftest import FMU_PATH, ROOT
 
 SWEEP = ROOT / "scripts" / "sweep"
 DASK = pathlib.Path(sys.executable).parent / "dask"
-TIMEOUT = 180  # s, for one sweep command; a stuck cluster fails the test instead of hanging CI
+# Every wait is on an event (a process exits, a worker is seen busy, a row is written); this
+# only guards against a hang, generous so that a slow machine never fails a test on time alone
+# [s]. GC_HANG_GUARD sets another.
+HANG_GUARD = float(os.environ.get("GC_HANG_GUARD", "1800"))
 
 STUDY = """
 [fixed]
@@ -134,7 +137,7 @@ def check_rows(model, direct, rows):
 def run_sweep(*args, env=None, check_rc=None):
     environment = dict(os.environ, GRINDING_CONTACT_FMU=str(FMU_PATH), **(env or {}))
     result = subprocess.run([sys.executable, str(SWEEP), *map(str, args), "--no-progress"], env=environment,
-                            capture_output=True, text=True, timeout=TIMEOUT)
+                            capture_output=True, text=True, timeout=HANG_GUARD)
     if check_rc is not None:
         assert result.returncode == check_rc, result.stdout + result.stderr
     return result
@@ -184,10 +187,16 @@ def test_sweep_on_a_scheduler_and_two_worker_processes_retries_a_killed_worker(m
     logs.mkdir()
     processes = []
 
+    # The workers cache their wheels in a directory of their own, empty at the start: the direct
+    # runs have filled the pass's cache with these wheels, and a worker that read them from there
+    # would be killed while reading, not while building a wheel.
+    worker_cache = tmp_path / "worker-cache"
+
     def start(name, *args):
         log = open(logs / f"{name}.log", "w")
         processes.append(subprocess.Popen([str(DASK), *args], stdout=log, stderr=subprocess.STDOUT,
-                                          env=dict(os.environ, RAYON_NUM_THREADS="1")))
+                                          env=dict(os.environ, RAYON_NUM_THREADS="1",
+                                                   GRINDING_CONTACT_CACHE=str(worker_cache))))
 
     client = sweep = None
     try:
@@ -196,17 +205,18 @@ def test_sweep_on_a_scheduler_and_two_worker_processes_retries_a_killed_worker(m
         for i in range(2):
             start(f"worker{i}", "worker", address, "--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard",
                   "--local-directory", str(tmp_path / f"worker{i}"), "--death-timeout", "60")
-        client = Client(address, timeout="60s")
-        client.wait_for_workers(2, timeout=60)
+        client = Client(address, timeout=f"{HANG_GUARD}s")
+        client.wait_for_workers(2, timeout=HANG_GUARD)
 
         out = tmp_path / "rows.csv"
         environment = dict(os.environ, GRINDING_CONTACT_FMU=str(FMU_PATH))
         sweep = subprocess.Popen([sys.executable, str(SWEEP), str(study), "--scheduler", address, "--out", str(out),
                                   "--no-progress"], env=environment, stdout=subprocess.PIPE,
                                  stderr=subprocess.STDOUT, text=True)
-        # Kill the worker process (its nanny starts a new one) while it builds a group's wheel.
+        # Kill the worker process (its nanny starts a new one) while it builds a group's wheel
+        # (a group starts with its wheel's build, from an empty cache: about 2 s).
         killed = None
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + HANG_GUARD
         while killed is None and time.monotonic() < deadline and sweep.poll() is None:
             busy = [w for w, keys in client.processing().items() if any("sweep-group" in str(k) for k in keys)]
             if busy:
@@ -216,7 +226,7 @@ def test_sweep_on_a_scheduler_and_two_worker_processes_retries_a_killed_worker(m
             else:
                 time.sleep(0.05)
         assert killed, "no worker was seen running a group of the sweep"
-        output, _ = sweep.communicate(timeout=TIMEOUT)
+        output, _ = sweep.communicate(timeout=HANG_GUARD)
         assert sweep.returncode == 1, output  # 1: the bad point failed, nothing else
         assert f"on the cluster at {address} (2 workers)" in output
         rows = read_rows(out)
@@ -242,7 +252,7 @@ def test_an_interrupted_sweep_resumes_without_running_its_finished_points_again(
                              stderr=subprocess.DEVNULL, start_new_session=True)
     finished = []
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + HANG_GUARD
         while time.monotonic() < deadline and first.poll() is None:
             if out.is_file():
                 finished = [r for r in read_rows(out) if r["error"] == ""]
