@@ -9,11 +9,12 @@
 //! drop only tells the threads to stop, so the threads are spawned by this module (rayon's
 //! `spawn_handler`) and joined. When fmi2FreeInstance returns, no thread of the instance runs.
 //!
-//! The threads are plain POSIX threads (`pthread_create`), not `std::thread`s: spawning a
-//! `std::thread` touches thread-local data of the spawning thread that has a destructor (the
-//! spawn hooks), and glibc keeps a library loaded for as long as any thread holds a
-//! thread-local destructor it registered, so every copy the host ever loaded would stay
-//! mapped. For the same reason every call that reaches rayon code (the build, the balanced
+//! The threads are plain POSIX threads (`pthread_create`), not `std::thread`s. With
+//! `std::thread`s, joined all the same, every copy a host loaded stayed mapped after its
+//! unload (the standard library's spawn leaves a thread-local destructor of the library on the
+//! spawning thread, the host's, and glibc keeps a library loaded for as long as a thread holds
+//! one), and every copy took one pthread key (of the process's 1,024) that is never deleted;
+//! with these threads neither happens (docs/ROBUSTNESS.md section 8). For the same reason every call that reaches rayon code (the build, the balanced
 //! states) goes through [`Workers::install`] or [`Workers::in_place_scope`], and the host's
 //! thread only waits (rayon's lock latch, a mutex and a condition variable): no code of the
 //! library leaves a thread-local destructor on a thread the host owns. A worker's own
