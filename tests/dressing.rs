@@ -6,8 +6,10 @@ use grinding_contact::pipeline::DressedWheel;
 use grinding_contact::validation;
 use rayon::prelude::*;
 
-/// The five wheel-dressing pairs whose d_b the paper gives (Table 1), medium depth cases.
-const PAIRS: [&str; 5] = ["A46I8V-M-10", "A46I8V-F-10", "A60K7V-C-10", "A60K7V-M-10", "A60K7V-F-10"];
+/// The six wheel-dressing pairs, at the d_b the cases use (from the measured G_dyn,
+/// docs/MODEL.md section 5), medium depth cases.
+const PAIRS: [&str; 6] =
+    ["A46I8V-C-10", "A46I8V-M-10", "A46I8V-F-10", "A60K7V-C-10", "A60K7V-M-10", "A60K7V-F-10"];
 
 /// Random wheels per pair: one slice holds 350-500 surface grits, a Poisson scatter of about
 /// 5%; the model's ensemble (4 wheels) brings it to about 2.5%.
@@ -25,7 +27,7 @@ fn static_surface_density_matches_malkins_law_for_every_given_bond_fracture_dept
             .collect();
         let wheel = &wheels[0];
         let d_g = wheel.properties.mean_grain_diameter;
-        let d_b = case.bond_fracture_depth.unwrap();
+        let d_b = parameters.dressing.bond_fracture_depth.unwrap();
         let expected = theoretical_grain_density(wheel.properties.volume_fraction, d_g) * (d_g - d_b) / d_g;
         // The whole modelled arc but 2 mm at each end of the chord, where the cutting plane
         // meets the surface, or 1 mm at each end plane of a slice cut along z.
