@@ -158,8 +158,8 @@ pub struct DressingParameters {
     pub width: f64,
     /// Mean grain dimension d_b removed by bond fracture (Malkin, Eq. 3) [m]; `None` derives
     /// it from `measured_grain_density` by Eq. 3, or, without one, follows the designation and
-    /// the dressing (`validation::designation_defaults`, docs/MODEL.md section 5). Default
-    /// `None` (243e-6 for A46I8V medium).
+    /// the dressing (`validation::designation_defaults`, docs/MODEL.md section 5); a d_b below
+    /// d_g / 2 releases no grain. Default `None` (for A46I8V medium: from its measured G_dyn).
     pub bond_fracture_depth: Option<f64>,
     /// Measured dynamic grain density G_dyn [1/m^2] of the dressed wheel, from which Eq. 3
     /// gives d_b when `bond_fracture_depth` is `None`: the paper's way in (Section 2.2).
@@ -205,8 +205,8 @@ pub struct ProcessParameters {
     pub max_uncut_chip_thickness: Option<f64>,
     /// Mean distance L between surface grits along the cutting direction [m], for Eq. 18;
     /// `None` follows the designation and the dressing (`validation::designation_defaults`):
-    /// for A46I8V medium 2.1431644099240625e-3, the L with which Eq. 18 gives paper Table 1's
-    /// h_cu,MAX (0.39 and 0.58 um at a = 10 and 20 um), mean of the two. Default `None`.
+    /// for A46I8V medium the L with which Eq. 18 gives paper Table 1's h_cu,MAX (0.39 and 0.58
+    /// um at a = 10 and 20 um), mean of the two. Default `None`.
     pub grit_spacing: Option<f64>,
 }
 

@@ -39,7 +39,7 @@ pub struct CaseRow {
     pub n_contacts: f64,
     /// G_dyn [1/mm^2].
     pub g_dyn_per_mm2: f64,
-    /// d_b in use [um] (0: no grain released).
+    /// d_b in use [um].
     pub d_b_um: f64,
     /// The static density that Eq. 3 with Eq. 4's G_o leaves for that d_b,
     /// G_o (d_g - d_b) / d_g [1/mm^2].

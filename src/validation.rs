@@ -354,8 +354,10 @@ pub fn designation_defaults(
     let designation = Designation::parse(&wheel.designation)?;
     let properties = WheelProperties::from_parameters(wheel)?;
     let d_g = properties.mean_grain_diameter;
+    // The canonical spelling, as the records and cases write it.
+    let name = designation.to_string();
     let records = wheel_records()?;
-    let record = records.iter().find(|r| r.designation == wheel.designation);
+    let record = records.iter().find(|r| r.designation == name);
     let (lo, hi) = DEFAULTS_MESH_RANGE;
     if record.is_none() && !(lo..=hi).contains(&designation.mesh) {
         return Err(Error::Designation {
@@ -363,8 +365,9 @@ pub fn designation_defaults(
             field: "mesh",
             value: designation.mesh.to_string(),
             allowed: format!(
-                "{lo}..={hi} for the per-wheel defaults (d_b, rho_s, L; docs/MODEL.md section 5): \
-                 give d_b or GdynMeasured, rho_s and L for another mesh"
+                "{lo}..={hi} for the per-wheel defaults (docs/MODEL.md section 5): give \
+                 dressing.bond_fracture_depth or dressing.measured_grain_density, \
+                 contact.sharpness_radius and process.grit_spacing for another mesh"
             ),
         });
     }
@@ -387,15 +390,20 @@ pub fn designation_defaults(
             (y0 + (y1 - y0) * (d_g.ln() - x0) / (x1 - x0)).exp()
         }
     };
-    let case = case_of_dressing(&wheel.designation, dressing)?;
+    let case = case_of_dressing(&name, dressing)?;
     let (bond_fracture_depth, grit_spacing) = match &case {
         Some(c) => {
             (bond_fracture_depth_for_case(c, BondFractureReading::ADOPTED)?, grit_spacing_for_case(c)?)
         }
         None => {
-            // d_b / d_g and L / d_g of the paper's cases, averaged over the wheels per u_d.
+            // d_b / d_g and L / d_g of the paper's cases per u_d: a paper wheel's own (so that
+            // a dressing near one of its cases gives values near that case's), any other
+            // wheel's averaged over the two paper wheels.
+            let own_cases = record.is_some();
             let mut ratios: Vec<(f64, f64, f64, usize)> = Vec::new();
-            for c in validation_cases()?.iter().filter(|c| c.set_depth < 15e-6) {
+            for c in
+                validation_cases()?.iter().filter(|c| c.set_depth < 15e-6 && (!own_cases || c.wheel == name))
+            {
                 let own = WheelProperties::from_parameters(&crate::parameters::WheelParameters {
                     designation: c.wheel.clone(),
                     ..Default::default()
@@ -778,10 +786,9 @@ mod tests {
             let (p, _) = parameters_for_case_with(&c, BondFractureReading::MeasuredDensity).unwrap();
             assert_eq!(p.dressing.bond_fracture_depth, Some(derived));
             let (p, _) = parameters_for_case_with(&c, BondFractureReading::TableOne).unwrap();
-            assert_eq!(
-                p.dressing.bond_fracture_depth,
-                c.bond_fracture_depth.or(p.dressing.bond_fracture_depth)
-            );
+            if let Some(table) = c.bond_fracture_depth {
+                assert_eq!(p.dressing.bond_fracture_depth, Some(table));
+            }
         }
         assert_eq!(BondFractureReading::from_name("measured").unwrap(), BondFractureReading::MeasuredDensity);
         let message = BondFractureReading::from_name("x").unwrap_err().to_string();
@@ -837,9 +844,28 @@ mod tests {
     }
 
     #[test]
+    fn a_paper_wheels_defaults_are_continuous_around_its_cases_and_ignore_the_spelling() {
+        let exact = defaults_of("A46I8V", 0.4e-3);
+        let near = defaults_of("A46I8V", 0.4001e-3);
+        assert_eq!(near.case, None);
+        assert!(rel(near.bond_fracture_depth, exact.bond_fracture_depth) < 1e-3, "{near:?} vs {exact:?}");
+        assert!(rel(near.grit_spacing, exact.grit_spacing) < 1e-3, "{near:?} vs {exact:?}");
+        assert_eq!(defaults_of(" a46i8v ", 0.4e-3), exact);
+        let mut p = ModelParameters::default();
+        p.wheel.designation = "a46i8v".into();
+        assert_eq!(p.resolved().unwrap(), ModelParameters::default().resolved().unwrap());
+        // A measured G_dyn is written out as its d_b (Eq. 3).
+        p.dressing.measured_grain_density = Some(2.5e6);
+        let r = p.resolved().unwrap();
+        let d_g = 15.2e-3 / 46.0;
+        let g_o = 6.0 * 0.48 / (std::f64::consts::PI * d_g * d_g);
+        assert!(rel(r.dressing.bond_fracture_depth.unwrap(), d_g * (1.0 - 2.5e6 / g_o)) < 1e-12);
+    }
+
+    #[test]
     fn another_designation_follows_the_rule_and_one_no_rule_covers_is_refused() {
         // A80K7V (d_g = 0.19 mm), medium: d_b = d_g times the paper wheels' mean d_b / d_g at
-        // u_d = 2, so below d_g (243 um, A46I8V's, was refused before).
+        // u_d = 2, below d_g.
         let d = defaults_of("A80K7V", 0.4e-3);
         assert_eq!(d.case, None);
         let d_g = 15.2e-3 / 80.0;

@@ -26,13 +26,13 @@ const DEPTHS: [f64; 2] = [10e-6, 20e-6];
 pub struct DesignationRow {
     /// The designation.
     pub designation: String,
-    /// Mesh, grade, structure.
+    /// Mesh.
     pub mesh: u32,
     /// Grade letter.
     pub grade: char,
     /// Structure number.
     pub structure: u32,
-    /// d_b, rho_s [um] and L [mm] the designation's defaults gave.
+    /// d_b the designation's defaults gave [um].
     pub d_b_um: f64,
     /// rho_s [um].
     pub rho_s_um: f64,
@@ -135,8 +135,8 @@ fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
-/// Writes `designations.png`: l_c (both depths) and G_dyn (a = 10 um) against mesh, grade and
-/// structure, one column per sweep.
+/// Writes `designations.png`: l_c and G_dyn at both depths against mesh, grade and structure,
+/// one column per sweep.
 pub fn write_plots(dir: &Path, rows: &[DesignationRow]) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     crate::plots::register_plot_font()?;

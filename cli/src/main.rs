@@ -389,6 +389,15 @@ fn run(command: Command) -> Result<(), String> {
         Command::Validate { wheels, from, json, plots: plot_dir, bond_fracture } => {
             let reading =
                 validation::BondFractureReading::from_name(&bond_fracture).map_err(|e| e.to_string())?;
+            if from.is_some() && reading != validation::BondFractureReading::ADOPTED {
+                // The outputs of an external run (the FMU's case values) use the adopted d_b.
+                return Err(format!(
+                    "--bond-fracture {bond_fracture} with --from: the outputs read were computed with d_b \
+                     `{}` (allowed: --bond-fracture {} or no --from)",
+                    validation::BondFractureReading::ADOPTED.name(),
+                    validation::BondFractureReading::ADOPTED.name()
+                ));
+            }
             let rows: Vec<CaseRow> = match from {
                 Some(path) => rows_from_outputs(&path, wheels, reading)?,
                 None => {

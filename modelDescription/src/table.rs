@@ -609,7 +609,7 @@ pub fn variables() -> Vec<Variable> {
         Variable::new(1035, "d_b", "ModelParameters.dressing.bond_fracture_depth", ParameterReal {
             get: |p| p.dressing.bond_fracture_depth.unwrap_or(0.0),
             set: |p, x| p.dressing.bond_fracture_depth = optional(x),
-        }, "mean grain dimension d_b removed by bond fracture (Eq. 3); 0: derived from GdynMeasured by Eq. 3, or, when that is 0 too, from the designation and the dressing (docs/MODEL.md section 5)")
+        }, "mean grain dimension d_b removed by bond fracture (Eq. 3); 0: derived from GdynMeasured by Eq. 3, or, when that is 0 too, from the designation and the dressing (docs/MODEL.md section 5); a d_b below d_g/2 releases no grain")
         .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
         Variable::new(1036, "GdynMeasured", "ModelParameters.dressing.measured_grain_density", ParameterReal {
             get: |p| p.dressing.measured_grain_density.unwrap_or(0.0),

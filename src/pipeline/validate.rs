@@ -26,9 +26,14 @@ impl ModelParameters {
     /// Every stage works on resolved parameters; a resolved set resolves to itself.
     pub fn resolved(&self) -> Result<ModelParameters> {
         let mut p = self.clone();
+        // One spelling per designation (the parser takes lower case and spaces), so that the
+        // paper wheels' records and cases are found whatever the user typed.
+        p.wheel.designation = crate::wheel::Designation::parse(&p.wheel.designation)?.to_string();
         if p.wheel.density.is_none() {
             // Table 1's for its wheels; for the others it stays None: estimated from V_g.
-            p.wheel.density = crate::validation::wheel_record(&p.wheel.designation).ok().map(|r| r.density);
+            let records = crate::validation::wheel_records()?;
+            p.wheel.density =
+                records.iter().find(|r| r.designation == p.wheel.designation).map(|r| r.density);
         }
         let d = &p.dressing;
         let needed = p.contact.sharpness_radius.is_none()
@@ -43,6 +48,16 @@ impl ModelParameters {
             if p.dressing.bond_fracture_depth.is_none() && p.dressing.measured_grain_density.is_none() {
                 p.dressing.bond_fracture_depth = Some(defaults.bond_fracture_depth);
             }
+        }
+        if p.dressing.bond_fracture_depth.is_none() {
+            // From the measured G_dyn by Eq. 3: the value the dressing would derive, written
+            // out so that the resolved set names every per-wheel value.
+            let properties = WheelProperties::from_parameters(&p.wheel)?;
+            p.dressing.bond_fracture_depth = crate::dressing::bond_fracture_depth(
+                &p.dressing,
+                properties.mean_grain_diameter,
+                properties.volume_fraction,
+            )?;
         }
         p.validate()?;
         Ok(p)

@@ -2,6 +2,7 @@
 per-wheel values (d_b, rho_s, L, rho_wheel), not A46I8V's; a designation no rule covers is
 refused naming it (docs/MODEL.md section 5)."""
 
+import contextlib
 import math
 
 import pytest
@@ -10,11 +11,17 @@ from fmpy.fmi1 import FMICallException
 from conftest import FMI_ERROR, LOADS_M10, Log
 
 
+@contextlib.contextmanager
 def initialised(model, name, parameters):
+    """An initialised instance with logging on, freed however the test ends (an instance left
+    alive would keep calling this test's logger after it is gone)."""
     log = Log()
     slave = model.new(name, log=log, logging_on=True)
-    model.initialise(slave, parameters={"nWheels": 1, **parameters})
-    return slave, log
+    try:
+        model.initialise(slave, parameters={"nWheels": 1, **parameters})
+        yield slave, log
+    finally:
+        slave.freeInstance()
 
 
 def per_wheel_line(log):
@@ -28,7 +35,11 @@ def value_of(line, name):
 
 
 def test_a60k7v_alone_takes_its_own_medium_case_values(model):
-    slave, log = initialised(model, "a60", {"wheel": "A60K7V"})
+    with initialised(model, "a60", {"wheel": "A60K7V"}) as (slave, log):
+        check_a60k7v(model, slave, log)
+
+
+def check_a60k7v(model, slave, log):
     line = per_wheel_line(log)
     assert "validation case A60K7V-M-10" in line, line
     # d_b from the mean measured G_dyn of A60K7V medium (2.17, 3.00 /mm^2) by Eq. 3 with
@@ -39,12 +50,14 @@ def test_a60k7v_alone_takes_its_own_medium_case_values(model):
     assert value_of(line, "rho_s") == pytest.approx(27e-6, rel=1e-12)
     assert "rho_wheel = 2096 kg/m3" in line
     assert model.get(slave, ["converged"])["converged"]
-    slave.terminate()
-    slave.freeInstance()
 
 
 def test_another_designation_builds_by_the_rule_and_a_measured_density_gives_d_b(model):
-    slave, log = initialised(model, "a80", {"wheel": "A80K7V", "GdynMeasured": 3.1e6})
+    with initialised(model, "a80", {"wheel": "A80K7V", "GdynMeasured": 3.1e6}) as (slave, log):
+        check_a80k7v(model, slave, log)
+
+
+def check_a80k7v(model, slave, log):
     line = per_wheel_line(log)
     assert "from GdynMeasured by Eq. 3" in line and "rule of the two paper wheels" in line, line
     d_g = 15.2e-3 / 80
@@ -52,8 +65,6 @@ def test_another_designation_builds_by_the_rule_and_a_measured_density_gives_d_b
     assert value_of(line, "d_b") == pytest.approx(d_g * (1 - 3.1e6 / g_o), rel=1e-9)
     out = model.get(slave, ["converged", "lc", "Gdyn"])
     assert out["converged"] and out["lc"] > 0 and math.isfinite(out["Gdyn"])
-    slave.terminate()
-    slave.freeInstance()
 
 
 def test_a_designation_no_rule_covers_is_refused_naming_it(model):
@@ -63,8 +74,10 @@ def test_a_designation_no_rule_covers_is_refused_naming_it(model):
     model.set(slave, {"nWheels": 1, "wheel": "A220K7V"})
     model.set(slave, LOADS_M10)
     slave.enterInitializationMode()
-    with pytest.raises(FMICallException) as e:
-        slave.exitInitializationMode()
-    assert e.value.status == FMI_ERROR
-    assert "A220K7V" in log.text() and "mesh" in log.text(), log.text()
-    slave.freeInstance()
+    try:
+        with pytest.raises(FMICallException) as e:
+            slave.exitInitializationMode()
+        assert e.value.status == FMI_ERROR
+        assert "A220K7V" in log.text() and "mesh" in log.text(), log.text()
+    finally:
+        slave.freeInstance()
