@@ -34,22 +34,30 @@ def value_of(line, name):
     return float(line.split(f"{name} = ")[1].split(" ")[0])
 
 
+def outputs_of(model, name, parameters):
+    """The outputs after initialisation with `parameters` (no logging), the instance freed."""
+    slave = model.new(name)
+    try:
+        model.initialise(slave, parameters={"nWheels": 1, **parameters})
+        return model.get(slave)
+    finally:
+        slave.freeInstance()
+
+
 def test_a60k7v_alone_takes_its_own_medium_case_values(model):
-    with initialised(model, "a60", {"wheel": "A60K7V"}) as (slave, log):
-        check_a60k7v(model, slave, log)
-
-
-def check_a60k7v(model, slave, log):
-    line = per_wheel_line(log)
-    assert "validation case A60K7V-M-10" in line, line
     # d_b from the mean measured G_dyn of A60K7V medium (2.17, 3.00 /mm^2) by Eq. 3 with
-    # Eq. 4: d_g (1 - G / G_o), d_g = 15.2 / 60 mm, V_g = 0.50.
+    # Eq. 4, d_g (1 - G / G_o), d_g = 15.2 / 60 mm, V_g = 0.50; Table 1's rho_s and density;
+    # the L of its medium cases (case-values A60K7V-M-10).
     d_g = 15.2e-3 / 60
     g_o = 6 * 0.50 / (math.pi * d_g**2)
-    assert value_of(line, "d_b") == pytest.approx(d_g * (1 - 2.585e6 / g_o), rel=1e-9)
-    assert value_of(line, "rho_s") == pytest.approx(27e-6, rel=1e-12)
-    assert "rho_wheel = 2096 kg/m3" in line
-    assert model.get(slave, ["converged"])["converged"]
+    explicit = {"wheel": "A60K7V", "d_b": d_g * (1 - 2.585e6 / g_o), "rho_s": 27e-6, "rho_wheel": 2096.0,
+                "L": 0.0017130887479340782}
+    alone = outputs_of(model, "a60", {"wheel": "A60K7V"})
+    given = outputs_of(model, "a60-given", explicit)
+    assert alone["converged"]
+    assert alone == given
+    a46 = outputs_of(model, "a60-a46", {**explicit, "d_b": 243.5e-6, "rho_s": 29e-6, "rho_wheel": 1854.0})
+    assert a46["lc"] != alone["lc"] or a46["Gdyn"] != alone["Gdyn"]
 
 
 def test_another_designation_builds_by_the_rule_and_a_measured_density_gives_d_b(model):
