@@ -6,7 +6,7 @@
 //! of Eq. 4"). Dressing only: no factorisation, a few seconds per wheel and dressing.
 //!
 //! cargo run --release --example surface_density [wheels]
-use grinding_contact::dressing::{surface_density, theoretical_grain_density};
+use grinding_contact::dressing::{retained_grain_density, surface_density, theoretical_grain_density};
 use grinding_contact::geometry::WINDOW_HALF_LENGTH;
 use grinding_contact::parameters::ModelParameters;
 use grinding_contact::pipeline::{DressedWheel, PackedWheel};
@@ -67,7 +67,7 @@ fn main() {
         for reading in BondFractureReading::ALL {
             let d_b = validation::bond_fracture_depth_for_case(case, reading).unwrap();
             let (g, se) = density(&parameters, &packings, d_b);
-            let eq3 = g_o * (1.0 - d_b / d_g);
+            let eq3 = retained_grain_density(v_g, d_g, d_b);
             println!(
                 "{:<10} {:>8.3} {:>7.2} {:>9} {:>7.1} {:>8.3} ± {:.3} {:>9.3} {:>14.3} {:>9.1}",
                 format!("{}-{}", case.wheel, case.dressing),

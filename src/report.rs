@@ -94,11 +94,13 @@ pub fn case_row(
     );
     let exp = case.experiment;
     let dem = case.paper_dem;
-    let d_g = properties.mean_grain_diameter;
-    let d_b = crate::dressing::bond_fracture_depth(&parameters.dressing, d_g, properties.volume_fraction)?
-        .unwrap_or(0.0);
-    let g_eq3 =
-        crate::dressing::theoretical_grain_density(properties.volume_fraction, d_g) * (1.0 - d_b / d_g);
+    // Resolved parameters always name their d_b.
+    let d_b = parameters.dressing.bond_fracture_depth.unwrap_or(0.0);
+    let g_eq3 = crate::dressing::retained_grain_density(
+        properties.volume_fraction,
+        properties.mean_grain_diameter,
+        d_b,
+    );
     Ok(CaseRow {
         case: case.name.clone(),
         l_c_mm: outputs.contact_length * 1e3,

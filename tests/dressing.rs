@@ -1,7 +1,7 @@
 //! The dressed surface against Malkin's bond-fracture law (paper Eqs. 3-4): the static surface
 //! density of the built wheels, and the bearing-ratio ordering of the dressings (Fig. 13).
 
-use grinding_contact::dressing::{bearing_ratio, surface_density, theoretical_grain_density};
+use grinding_contact::dressing::{bearing_ratio, retained_grain_density, surface_density};
 use grinding_contact::pipeline::DressedWheel;
 use grinding_contact::validation;
 use rayon::prelude::*;
@@ -16,7 +16,7 @@ const PAIRS: [&str; 6] =
 const WHEELS: u64 = 4;
 
 #[test]
-fn static_surface_density_matches_malkins_law_for_every_given_bond_fracture_depth() {
+fn static_surface_density_matches_malkins_law_at_the_bond_fracture_depth_in_use() {
     let mut errors = Vec::new();
     for name in PAIRS {
         let case = validation::case(name).unwrap();
@@ -28,7 +28,7 @@ fn static_surface_density_matches_malkins_law_for_every_given_bond_fracture_dept
         let wheel = &wheels[0];
         let d_g = wheel.properties.mean_grain_diameter;
         let d_b = parameters.dressing.bond_fracture_depth.unwrap();
-        let expected = theoretical_grain_density(wheel.properties.volume_fraction, d_g) * (d_g - d_b) / d_g;
+        let expected = retained_grain_density(wheel.properties.volume_fraction, d_g, d_b);
         // The whole modelled arc but 2 mm at each end of the chord, where the cutting plane
         // meets the surface, or 1 mm at each end plane of a slice cut along z.
         let half = (wheel.slice.half_chord() - 2e-3).min(wheel.slice.half_length - 1e-3);

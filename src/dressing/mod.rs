@@ -101,6 +101,12 @@ pub fn theoretical_grain_density(volume_fraction: f64, grain_diameter: f64) -> f
     6.0 * volume_fraction / (std::f64::consts::PI * grain_diameter * grain_diameter)
 }
 
+/// G = G_o (1 - d_b / d_g): the static grain density that bond fracture leaves (Malkin,
+/// Eq. 3, with Eq. 4's G_o) [1/m^2].
+pub fn retained_grain_density(volume_fraction: f64, grain_diameter: f64, bond_fracture_depth: f64) -> f64 {
+    theoretical_grain_density(volume_fraction, grain_diameter) * (1.0 - bond_fracture_depth / grain_diameter)
+}
+
 /// d_b used for a wheel: given, or derived from a measured G_dyn through Eq. 3,
 /// d_b = d_g (1 - G_dyn / G_o); `None` when neither is given [m].
 pub fn bond_fracture_depth(
