@@ -31,6 +31,9 @@ pub struct ModelParameters {
     pub ensemble: EnsembleParameters,
     /// The analytic contact-length baselines reported beside the model.
     pub baseline: BaselineParameters,
+    /// How a step's outputs are answered: exact solves or the response map of the ensemble.
+    #[serde(default)]
+    pub response: ResponseParameters,
 }
 
 /// The wheel designation and optional overrides of the bulk properties it implies.
@@ -384,6 +387,54 @@ pub struct BaselineParameters {
 impl Default for BaselineParameters {
     fn default() -> Self {
         Self { roughness_factor: 5.0, workpiece_young_modulus: 210e9, workpiece_poisson_ratio: 0.3 }
+    }
+}
+
+/// How the outputs for a step's loads are found (docs/MODEL.md section 10).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ResponseMode {
+    /// Every step solves the ensemble's balanced state for its loads: l_c as the paper
+    /// defines it, a staircase in the loads for each wheel.
+    Exact,
+    /// Every step evaluates the response map: smooth surfaces fitted, after the build, to the
+    /// ensemble's exact outputs over a design of loads covering the envelope below
+    /// (`response::ResponseMap`); loads outside the envelope are solved exactly.
+    Map,
+}
+
+/// The response map's mode and envelope (docs/MODEL.md section 10). The envelope is a box
+/// in (F_n', mu = F_t'/F_n', a_e): the map is built over it, and a step whose loads fall
+/// outside it is solved exactly, with a warning.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ResponseParameters {
+    /// Exact solves or the map. Default [`ResponseMode::Map`] (the FMU in a feedback loop;
+    /// the CLI's `validate` always solves exactly).
+    pub mode: ResponseMode,
+    /// Smallest specific normal force F_n' of the envelope [N/m]. Default 0.5e3.
+    pub normal_force_min: f64,
+    /// Largest specific normal force F_n' of the envelope [N/m]. Default 30e3.
+    pub normal_force_max: f64,
+    /// Smallest force ratio mu = F_t'/F_n' of the envelope [-]. Default 0.3.
+    pub force_ratio_min: f64,
+    /// Largest force ratio mu of the envelope [-]. Default 0.8.
+    pub force_ratio_max: f64,
+    /// Smallest effective depth of cut a_e (Eq. 24) of the envelope [m]. Default 0.5e-6.
+    pub effective_depth_min: f64,
+    /// Largest effective depth of cut a_e of the envelope [m]. Default 40e-6.
+    pub effective_depth_max: f64,
+}
+
+impl Default for ResponseParameters {
+    fn default() -> Self {
+        Self {
+            mode: ResponseMode::Map,
+            normal_force_min: 0.5e3,
+            normal_force_max: 30e3,
+            force_ratio_min: 0.3,
+            force_ratio_max: 0.8,
+            effective_depth_min: 0.5e-6,
+            effective_depth_max: 40e-6,
+        }
     }
 }
 

@@ -799,6 +799,7 @@ mod tests {
                 "shawFactor",
                 "peakDepth",
                 "solver",
+                "responseMode",
             ];
             assert!(
                 checked || unchecked.contains(&v.name.as_str()),

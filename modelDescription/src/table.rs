@@ -4,8 +4,8 @@
 
 use grinding_contact::model::{pressure_profile_positions, ContactOutputs, PRESSURE_PROFILE_POINTS};
 use grinding_contact::parameters::{
-    CuttingArcReading, FractureAmplitudeRule, Loads, ModelParameters, PeakDepthReading, ShawFactorReading,
-    SolverKind,
+    CuttingArcReading, FractureAmplitudeRule, Loads, ModelParameters, PeakDepthReading, ResponseMode,
+    ShawFactorReading, SolverKind,
 };
 
 /// FMI 2.0 causality.
@@ -123,9 +123,25 @@ pub const PEAK_DEPTH_TYPE: EnumerationType = EnumerationType {
     ],
 };
 
+/// How a step's outputs are found (`ResponseParameters::mode`).
+pub const RESPONSE_MODE_TYPE: EnumerationType = EnumerationType {
+    name: "ResponseMode",
+    items: &[
+        ("exact", 1, "every step solves the ensemble's balanced state (l_c a staircase in the loads)"),
+        ("map", 2, "every step evaluates the smooth response map fitted to the ensemble over the envelope"),
+    ],
+};
+
 /// Every Enumeration type the table uses.
-pub fn enumerations() -> [&'static EnumerationType; 5] {
-    [&SOLVER_TYPE, &FRACTURE_RULE_TYPE, &CUTTING_ARC_TYPE, &SHAW_FACTOR_TYPE, &PEAK_DEPTH_TYPE]
+pub fn enumerations() -> [&'static EnumerationType; 6] {
+    [
+        &SOLVER_TYPE,
+        &FRACTURE_RULE_TYPE,
+        &CUTTING_ARC_TYPE,
+        &SHAW_FACTOR_TYPE,
+        &PEAK_DEPTH_TYPE,
+        &RESPONSE_MODE_TYPE,
+    ]
 }
 
 /// How a variable reaches the library value it maps to.
@@ -777,6 +793,46 @@ pub fn variables() -> Vec<Variable> {
             get: |p| to_i32(u64::from(p.ensemble.wheels)), set: |p, x| p.ensemble.wheels = x as u32,
         }, "number of random wheels every result is averaged over")
         .range(Some(1.0), Some(f64::from(grinding_contact::parameters::MAX_WHEELS))),
+        // The response map.
+        Variable::new(1080, "responseMode", "ModelParameters.response.mode", ParameterEnumeration {
+            ty: &RESPONSE_MODE_TYPE,
+            get: |p| match p.response.mode {
+                ResponseMode::Exact => 1,
+                ResponseMode::Map => 2,
+            },
+            set: |p, x| {
+                p.response.mode = match x {
+                    1 => ResponseMode::Exact,
+                    2 => ResponseMode::Map,
+                    _ => return false,
+                };
+                true
+            },
+        }, "exact solves at every step, or the smooth response map over the envelope (loads outside it solved exactly, with a warning)"),
+        Variable::new(1081, "mapFnMin", "ModelParameters.response.normal_force_min", ParameterReal {
+            get: |p| p.response.normal_force_min, set: |p, x| p.response.normal_force_min = x,
+        }, "response map: smallest specific normal force F_n' of the envelope")
+        .unit("N/m", Some("N/mm")).range(NONNEG.0, NONNEG.1),
+        Variable::new(1082, "mapFnMax", "ModelParameters.response.normal_force_max", ParameterReal {
+            get: |p| p.response.normal_force_max, set: |p, x| p.response.normal_force_max = x,
+        }, "response map: largest specific normal force F_n' of the envelope")
+        .unit("N/m", Some("N/mm")).range(NONNEG.0, NONNEG.1),
+        Variable::new(1083, "mapMuMin", "ModelParameters.response.force_ratio_min", ParameterReal {
+            get: |p| p.response.force_ratio_min, set: |p, x| p.response.force_ratio_min = x,
+        }, "response map: smallest force ratio mu = Ft / Fn of the envelope")
+        .range(NONNEG.0, NONNEG.1),
+        Variable::new(1084, "mapMuMax", "ModelParameters.response.force_ratio_max", ParameterReal {
+            get: |p| p.response.force_ratio_max, set: |p, x| p.response.force_ratio_max = x,
+        }, "response map: largest force ratio mu = Ft / Fn of the envelope")
+        .range(NONNEG.0, NONNEG.1),
+        Variable::new(1085, "mapAeMin", "ModelParameters.response.effective_depth_min", ParameterReal {
+            get: |p| p.response.effective_depth_min, set: |p, x| p.response.effective_depth_min = x,
+        }, "response map: smallest effective depth of cut a_e (Eq. 24) of the envelope")
+        .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
+        Variable::new(1086, "mapAeMax", "ModelParameters.response.effective_depth_max", ParameterReal {
+            get: |p| p.response.effective_depth_max, set: |p, x| p.response.effective_depth_max = x,
+        }, "response map: largest effective depth of cut a_e of the envelope")
+        .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
     ]);
     v
 }

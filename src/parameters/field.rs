@@ -59,6 +59,12 @@ fields! {
     ROUGHNESS_FACTOR = "ModelParameters.baseline.roughness_factor", "roughness_factor";
     WORKPIECE_YOUNG_MODULUS = "ModelParameters.baseline.workpiece_young_modulus", "workpiece_young_modulus_pa";
     WORKPIECE_POISSON_RATIO = "ModelParameters.baseline.workpiece_poisson_ratio", "workpiece_poisson_ratio";
+    RESPONSE_NORMAL_FORCE_MIN = "ModelParameters.response.normal_force_min", "response_normal_force_min_n_per_m";
+    RESPONSE_NORMAL_FORCE_MAX = "ModelParameters.response.normal_force_max", "response_normal_force_max_n_per_m";
+    RESPONSE_FORCE_RATIO_MIN = "ModelParameters.response.force_ratio_min", "response_force_ratio_min";
+    RESPONSE_FORCE_RATIO_MAX = "ModelParameters.response.force_ratio_max", "response_force_ratio_max";
+    RESPONSE_EFFECTIVE_DEPTH_MIN = "ModelParameters.response.effective_depth_min", "response_effective_depth_min_m";
+    RESPONSE_EFFECTIVE_DEPTH_MAX = "ModelParameters.response.effective_depth_max", "response_effective_depth_max_m";
     NORMAL_FORCE = "Loads.normal_force", "normal_force_n_per_m";
     TANGENTIAL_FORCE = "Loads.tangential_force", "tangential_force_n_per_m";
     SET_DEPTH = "Loads.set_depth", "set_depth_m";

@@ -164,6 +164,25 @@ impl ModelParameters {
         ROUGHNESS_FACTOR.positive(b.roughness_factor, 1e3)?;
         WORKPIECE_YOUNG_MODULUS.positive(b.workpiece_young_modulus, 2e12)?;
         WORKPIECE_POISSON_RATIO.range(b.workpiece_poisson_ratio, 0.0, 0.5)?;
+
+        // The map's envelope, within what the loads may be (`Loads::check`, mu <= 2); a box
+        // of some width in each, so that its design has distinct points.
+        let r = &self.response;
+        RESPONSE_NORMAL_FORCE_MIN.positive(r.normal_force_min, 1e7)?;
+        let above = |min: f64| {
+            move |f: Field, max: f64, top: f64| {
+                if max.is_finite() && max >= 1.01 * min && max <= top {
+                    Ok(max)
+                } else {
+                    Err(f.error(max, format!("1.01 x the minimum ({min}) <= value <= {top}")))
+                }
+            }
+        };
+        above(r.normal_force_min)(RESPONSE_NORMAL_FORCE_MAX, r.normal_force_max, 1e7)?;
+        RESPONSE_FORCE_RATIO_MIN.positive(r.force_ratio_min, 2.0)?;
+        above(r.force_ratio_min)(RESPONSE_FORCE_RATIO_MAX, r.force_ratio_max, 2.0)?;
+        RESPONSE_EFFECTIVE_DEPTH_MIN.positive(r.effective_depth_min, 1e-3)?;
+        above(r.effective_depth_min)(RESPONSE_EFFECTIVE_DEPTH_MAX, r.effective_depth_max, 1e-3)?;
         Ok(())
     }
 }
