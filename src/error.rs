@@ -64,16 +64,90 @@ pub enum Error {
     },
 }
 
-/// The identity of one parameter or load: its path in [`crate::parameters`] and its name with
-/// the unit. Every check of a user's value goes through one of these (see
-/// [`crate::parameters::field`]), so that an error names the field the same way wherever it
-/// was found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// One end of a declared [`Range`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bound {
+    /// No bound on this side (the value must still be finite).
+    Unbounded,
+    /// The value itself is allowed.
+    Inclusive(f64),
+    /// Values beyond it are allowed, not the value itself (a speed > 0). An FMU variable
+    /// declares it as its min or max, which FMI reads as inclusive: the library refuses it.
+    Exclusive(f64),
+}
+
+impl Bound {
+    /// The number of the bound, if any.
+    pub const fn value(self) -> Option<f64> {
+        match self {
+            Bound::Unbounded => None,
+            Bound::Inclusive(x) | Bound::Exclusive(x) => Some(x),
+        }
+    }
+}
+
+/// The static range of a parameter or load, as its declaration gives it (`parameters`):
+/// what `ModelParameters::validate` and `Loads::check` check before any rule that depends on
+/// other fields.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Lower end.
+    pub min: Bound,
+    /// Upper end.
+    pub max: Bound,
+}
+
+impl Range {
+    /// Any finite value.
+    pub const FINITE: Range = Range { min: Bound::Unbounded, max: Bound::Unbounded };
+
+    /// Whether `value` is finite and within the range.
+    pub fn contains(&self, value: f64) -> bool {
+        let above = match self.min {
+            Bound::Unbounded => true,
+            Bound::Inclusive(m) => value >= m,
+            Bound::Exclusive(m) => value > m,
+        };
+        let below = match self.max {
+            Bound::Unbounded => true,
+            Bound::Inclusive(m) => value <= m,
+            Bound::Exclusive(m) => value < m,
+        };
+        value.is_finite() && above && below
+    }
+
+    /// The range in words, as the errors give it (e.g. `0 < value <= 500`).
+    pub fn text(&self) -> String {
+        let low = match self.min {
+            Bound::Unbounded => String::new(),
+            Bound::Inclusive(m) => format!("{m} <= "),
+            Bound::Exclusive(m) => format!("{m} < "),
+        };
+        let high = match self.max {
+            Bound::Unbounded => String::new(),
+            Bound::Inclusive(m) => format!(" <= {m}"),
+            Bound::Exclusive(m) => format!(" < {m}"),
+        };
+        if low.is_empty() && high.is_empty() {
+            "a finite value".to_string()
+        } else {
+            format!("{low}value{high}")
+        }
+    }
+}
+
+/// The identity of one parameter or load: its path in [`crate::parameters`], its name with
+/// the unit and its declared static range. Every check of a user's value goes through one of
+/// these (see [`crate::parameters::field`]), so that an error names the field the same way
+/// wherever it was found.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Field {
     /// `ModelParameters.<group>.<field>` or `Loads.<field>`.
     pub path: &'static str,
     /// snake_case name with the unit suffix (e.g. `slice_length_m`).
     pub name: &'static str,
+    /// The declared static range (the rules that depend on other fields come on top).
+    pub range: Range,
 }
 
 impl Field {
@@ -87,7 +161,38 @@ impl Field {
         }
     }
 
-    /// `value`, if finite and within `[min, max]`.
+    /// `value`, if within the declared range.
+    pub fn check(&self, value: f64) -> Result<f64> {
+        if self.range.contains(value) {
+            Ok(value)
+        } else {
+            Err(self.error(value, self.range.text()))
+        }
+    }
+
+    /// `value`, if within the declared range and at most `max` (a bound that depends on other
+    /// fields).
+    pub fn at_most(&self, value: f64, max: f64) -> Result<f64> {
+        self.check(value)?;
+        if value <= max {
+            Ok(value)
+        } else {
+            Err(self.error(value, format!("{}, at most {max}", self.range.text())))
+        }
+    }
+
+    /// `value`, if within the declared range and at least `min` (a bound that depends on
+    /// other fields).
+    pub fn at_least(&self, value: f64, min: f64) -> Result<f64> {
+        self.check(value)?;
+        if value >= min {
+            Ok(value)
+        } else {
+            Err(self.error(value, format!("{}, at least {min}", self.range.text())))
+        }
+    }
+
+    /// `value`, if finite and within `[min, max]` (a range that depends on other fields).
     pub fn range(&self, value: f64, min: f64, max: f64) -> Result<f64> {
         if value.is_finite() && value >= min && value <= max {
             Ok(value)

@@ -1,8 +1,12 @@
 //! The one variable table of the FMU. Every variable names the library field it maps to and
 //! reaches it through a getter/setter pair; its start value is the getter applied to the
-//! library default.
+//! library default. The parameters and inputs are the library's declarations
+//! (`grinding_contact::parameters::declaration`): their names, value references, units,
+//! ranges and descriptions are written there, once; the outputs are listed here.
 
 use grinding_contact::model::{pressure_profile_positions, ContactOutputs, PRESSURE_PROFILE_POINTS};
+pub use grinding_contact::parameters::declaration::EnumerationType;
+use grinding_contact::parameters::declaration::{self, Enumeration, Parameter};
 use grinding_contact::parameters::{
     CuttingArcReading, FractureAmplitudeRule, Loads, ModelParameters, PeakDepthReading, ResponseMode,
     ShawFactorReading, SolverKind,
@@ -69,78 +73,15 @@ pub enum Value {
     String(String),
 }
 
-/// A declared Enumeration type of `<TypeDefinitions>`.
-#[derive(Debug, PartialEq, Eq)]
-pub struct EnumerationType {
-    /// Type name.
-    pub name: &'static str,
-    /// Its items: (name, value, description).
-    pub items: &'static [(&'static str, i32, &'static str)],
-}
-
-/// Solver choice (`SolverParameters::kind`).
-pub const SOLVER_TYPE: EnumerationType = EnumerationType {
-    name: "Solver",
-    items: &[
-        ("static", 1, "sparse factorisation of the beam network and a small contact problem"),
-        ("explicit", 2, "damped velocity-Verlet time stepping (the paper's way)"),
-    ],
-};
-
-/// Reading of the fracture amplitude of paper Eq. 2 (`DressingParameters::fracture_rule`).
-pub const FRACTURE_RULE_TYPE: EnumerationType = EnumerationType {
-    name: "FractureRule",
-    items: &[
-        ("asPrinted", 1, "h_f = A_d u_d / (4 f_d), Eq. 2 as printed"),
-        ("overlapDivides", 2, "h_f = A_d / (4 f_d u_d): more overlap, smoother surface"),
-    ],
-};
-
-/// Which grits take part on the A-B side (`ContactParameters::cutting_arc`).
-pub const CUTTING_ARC_TYPE: EnumerationType = EnumerationType {
-    name: "CuttingArc",
-    items: &[
-        ("deepestTip", 1, "grits whose peak lies within a_e of the tip of the deepest grit"),
-        ("workpieceFace", 2, "grits whose peak lies within a_e of the workpiece face"),
-    ],
-};
-
-/// How mu enters Shaw's law, paper Eq. 21 (`ContactParameters::shaw_factor`).
-pub const SHAW_FACTOR_TYPE: EnumerationType = EnumerationType {
-    name: "ShawFactor",
-    items: &[
-        ("sineAsPrinted", 1, "f_c = 3 sigma_y pi a^2 sin(arctan mu), Eq. 21 as printed"),
-        ("cosineResultant", 2, "f_c = 3 sigma_y pi a^2 cos(arctan mu): the resultant of f_n and f_t is the hardness times the area"),
-    ],
-};
-
-/// Which y_p,MAX enters paper Eq. 16 (`ContactParameters::peak_depth`).
-pub const PEAK_DEPTH_TYPE: EnumerationType = EnumerationType {
-    name: "PeakDepth",
-    items: &[
-        ("deepestGrit", 1, "y_p of the deepest A'-A grit"),
-        ("largestInContact", 2, "the largest y_p over the A'-A grits in contact"),
-    ],
-};
-
-/// How a step's outputs are found (`ResponseParameters::mode`).
-pub const RESPONSE_MODE_TYPE: EnumerationType = EnumerationType {
-    name: "ResponseMode",
-    items: &[
-        ("exact", 1, "every step solves the ensemble's balanced state (l_c a staircase in the loads)"),
-        ("map", 2, "every step evaluates the smooth response map fitted to the ensemble over the envelope"),
-    ],
-};
-
-/// Every Enumeration type the table uses.
+/// Every Enumeration type the table uses, in the order of `<TypeDefinitions>`.
 pub fn enumerations() -> [&'static EnumerationType; 6] {
     [
-        &SOLVER_TYPE,
-        &FRACTURE_RULE_TYPE,
-        &CUTTING_ARC_TYPE,
-        &SHAW_FACTOR_TYPE,
-        &PEAK_DEPTH_TYPE,
-        &RESPONSE_MODE_TYPE,
+        SolverKind::TYPE,
+        FractureAmplitudeRule::TYPE,
+        CuttingArcReading::TYPE,
+        ShawFactorReading::TYPE,
+        PeakDepthReading::TYPE,
+        ResponseMode::TYPE,
     ]
 }
 
@@ -219,12 +160,6 @@ impl Variable {
     fn unit(mut self, unit: &'static str, display: Option<&'static str>) -> Self {
         self.unit = Some(unit);
         self.display_unit = display;
-        self
-    }
-
-    fn range(mut self, min: Option<f64>, max: Option<f64>) -> Self {
-        self.min = min;
-        self.max = max;
         self
     }
 
@@ -330,56 +265,51 @@ impl Variable {
     }
 }
 
-/// 0 stands for `None` in the optional fields ("from the designation" / "derived").
-fn optional(value: f64) -> Option<f64> {
-    if value == 0.0 {
-        None
-    } else {
-        Some(value)
+/// The row of a declared parameter or load, with its access in the table's terms.
+fn declared<R>(p: &Parameter<R>, access: impl Fn(declaration::Access<R>) -> Access) -> Option<Variable> {
+    let d = p.variable.as_ref()?;
+    Some(Variable {
+        name: d.name.to_string(),
+        value_reference: d.value_reference,
+        description: d.description.to_string(),
+        unit: d.unit,
+        display_unit: d.display_unit,
+        min: d.min,
+        max: d.max,
+        field: p.field.path.to_string(),
+        access: access(d.access),
+    })
+}
+
+/// The table's access to a declared parameter.
+fn parameter_access(access: declaration::Access<ModelParameters>) -> Access {
+    use declaration::Access as A;
+    match access {
+        A::Real { get, set } => Access::ParameterReal { get, set },
+        A::Integer { get, set } => Access::ParameterInteger { get, set },
+        A::Boolean { get, set } => Access::ParameterBoolean { get, set },
+        A::String { get, set } => Access::ParameterString { get, set },
+        A::Enumeration { ty, get, set } => Access::ParameterEnumeration { ty, get, set },
     }
 }
 
-/// Saturating conversion of the unsigned library integers to fmi2Integer; the declared max of
-/// those variables is i32::MAX, so a value set through the FMU never saturates.
-fn to_i32(value: u64) -> i32 {
-    i32::try_from(value).unwrap_or(i32::MAX)
+/// The table's access to a declared load: an input.
+fn input_access(access: declaration::Access<Loads>) -> Access {
+    match access {
+        declaration::Access::Real { get, set } => Access::Input { get, set },
+        other => unreachable!("the loads are Reals, not {other:?}"),
+    }
 }
 
 /// Value references: inputs 1..3, outputs 10..26, pressure[i] 100+i, pressureZ[i] 200+i,
 /// parameters from 1000 on. Stable once released.
 pub fn variables() -> Vec<Variable> {
     use Access::*;
-    const NONNEG: (Option<f64>, Option<f64>) = (Some(0.0), None);
-    const I32_MAX: f64 = i32::MAX as f64;
-    let mut v = vec![
-        // Inputs: the loads of the step.
-        Variable::new(
-            1,
-            "Fn",
-            "Loads.normal_force",
-            Input { get: |l| l.normal_force, set: |l, x| l.normal_force = x },
-            "specific normal force F_n' (0: no contact)",
-        )
-        .unit("N/m", Some("N/mm"))
-        .range(NONNEG.0, NONNEG.1),
-        Variable::new(
-            2,
-            "Ft",
-            "Loads.tangential_force",
-            Input { get: |l| l.tangential_force, set: |l, x| l.tangential_force = x },
-            "specific tangential force F_t'; mu = Ft / Fn",
-        )
-        .unit("N/m", Some("N/mm"))
-        .range(NONNEG.0, NONNEG.1),
-        Variable::new(
-            3,
-            "a",
-            "Loads.set_depth",
-            Input { get: |l| l.set_depth, set: |l, x| l.set_depth = x },
-            "set depth of cut a; a_e = a - Fn / k_m when useMachineStiffness (Eq. 24)",
-        )
-        .unit("m", Some("um"))
-        .range(NONNEG.0, NONNEG.1),
+    let mut v: Vec<Variable> = grinding_contact::parameters::declared_loads()
+        .iter()
+        .filter_map(|p| declared(p, input_access))
+        .collect();
+    v.extend([
         // Outputs: the balanced state.
         Variable::new(
             10,
@@ -520,7 +450,7 @@ pub fn variables() -> Vec<Variable> {
             OutputInteger(|o| o.unconverged_wheels as i32),
             "wheels of the ensemble that did not reach the tolerance; they are left out of every mean (all are used only if none converged)",
         ),
-    ];
+    ]);
     let z = pressure_profile_positions();
     for i in 0..PRESSURE_PROFILE_POINTS {
         v.push(
@@ -546,294 +476,7 @@ pub fn variables() -> Vec<Variable> {
             .unit("m", Some("mm")),
         );
     }
-    v.extend([
-        // The wheel.
-        Variable::new(1000, "wheel", "ModelParameters.wheel.designation", ParameterString {
-            get: |p| &p.wheel.designation, set: |p, s| p.wheel.designation = s.to_string(),
-        }, "ISO 525 wheel designation (abrasive, mesh, grade, structure, bond), e.g. A46I8V"),
-        Variable::new(1001, "E_s", "ModelParameters.wheel.young_modulus", ParameterReal {
-            get: |p| p.wheel.young_modulus.unwrap_or(0.0), set: |p, x| p.wheel.young_modulus = optional(x),
-        }, "Young's modulus E_s of the wheel; 0: from the grade of the designation (Table 1)")
-        .unit("Pa", Some("GPa")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1002, "nu_s", "ModelParameters.wheel.poisson_ratio", ParameterReal {
-            get: |p| p.wheel.poisson_ratio, set: |p, x| p.wheel.poisson_ratio = x,
-        }, "Poisson's ratio nu_s of the wheel")
-        .range(Some(0.0), Some(0.5)),
-        Variable::new(1003, "rho_wheel", "ModelParameters.wheel.density", ParameterReal {
-            get: |p| p.wheel.density.unwrap_or(0.0), set: |p, x| p.wheel.density = optional(x),
-        }, "bulk density of the wheel; 0: from the designation (Table 1 for its wheels, else estimated from the grain volume fraction V_g)")
-        .unit("kg/m3", Some("g/cm3")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1004, "mu_g", "ModelParameters.wheel.grain_size_half_range", ParameterReal {
-            get: |p| p.wheel.grain_size_half_range.unwrap_or(0.0),
-            set: |p, x| p.wheel.grain_size_half_range = optional(x),
-        }, "half-range mu_g of the uniform grain-size distribution; 0: Eq. 7 with the neighbouring FEPA grits")
-        .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
-        // The modelled slice.
-        Variable::new(1010, "d_s", "ModelParameters.geometry.wheel_diameter", ParameterReal {
-            get: |p| p.geometry.wheel_diameter, set: |p, x| p.geometry.wheel_diameter = x,
-        }, "wheel diameter d_s after dressing")
-        .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1011, "b_s", "ModelParameters.geometry.slice_width", ParameterReal {
-            get: |p| p.geometry.slice_width.unwrap_or(0.0), set: |p, x| p.geometry.slice_width = optional(x),
-        }, "axial width b_s of the modelled slice; 0: derived as 8.0 mean grain diameters")
-        .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1012, "h_s", "ModelParameters.geometry.slice_height", ParameterReal {
-            get: |p| p.geometry.slice_height, set: |p, x| p.geometry.slice_height = x,
-        }, "height h_s of the cutting plane above the bottom point A")
-        .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1013, "l_s", "ModelParameters.geometry.slice_length", ParameterReal {
-            get: |p| p.geometry.slice_length.unwrap_or(0.0), set: |p, x| p.geometry.slice_length = optional(x),
-        }, "length along z of the modelled part of the slice, centred on A (free ends); 0: the whole chord, as the paper")
-        .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
-        // Numerical sintering.
-        Variable::new(1020, "seed", "ModelParameters.packing.seed", ParameterInteger {
-            get: |p| to_i32(p.packing.seed), set: |p, x| p.packing.seed = x as u64,
-        }, "seed of the random wheels (packing, bond-fracture release, fracture term)")
-        .range(Some(0.0), Some(I32_MAX)),
-        Variable::new(1023, "packingCache", "ModelParameters.packing.cache", ParameterString {
-            get: |p| &p.packing.cache, set: |p, s| p.packing.cache = s.to_string(),
-        }, "where packed and built wheels are cached on disk (a re-instantiation of the same wheels reads them instead of building them): empty for $GRINDING_CONTACT_CACHE or else $XDG_CACHE_HOME/grinding-contact/packings (~/.cache/...), off for none, or an absolute directory; it changes the build time, never the wheel"),
-        Variable::new(1021, "packingMargin", "ModelParameters.packing.margin_in_grains", ParameterReal {
-            get: |p| p.packing.margin_in_grains, set: |p, x| p.packing.margin_in_grains = x,
-        }, "radial margin packed beyond the model and cut away, in mean grain diameters")
-        .range(NONNEG.0, NONNEG.1),
-        Variable::new(1022, "bondTolerance", "ModelParameters.packing.bond_tolerance", ParameterReal {
-            get: |p| p.packing.bond_tolerance, set: |p, x| p.packing.bond_tolerance = x,
-        }, "two elements are bonded when their gap is below this fraction of the sum of their radii")
-        .range(NONNEG.0, NONNEG.1),
-        // Dressing.
-        Variable::new(1030, "a_d", "ModelParameters.dressing.depth", ParameterReal {
-            get: |p| p.dressing.depth, set: |p, x| p.dressing.depth = x,
-        }, "dressing depth of cut a_d")
-        .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1031, "f_d", "ModelParameters.dressing.feed", ParameterReal {
-            get: |p| p.dressing.feed, set: |p, x| p.dressing.feed = x,
-        }, "dressing feed f_d per wheel revolution")
-        .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1032, "u_d", "ModelParameters.dressing.overlap", ParameterReal {
-            get: |p| p.dressing.overlap.unwrap_or(0.0), set: |p, x| p.dressing.overlap = optional(x),
-        }, "dressing overlap u_d; 0: derived as b_d / f_d")
-        .range(NONNEG.0, NONNEG.1),
-        Variable::new(1033, "rho_d", "ModelParameters.dressing.tip_radius", ParameterReal {
-            get: |p| p.dressing.tip_radius, set: |p, x| p.dressing.tip_radius = x,
-        }, "dresser tip radius rho_d")
-        .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1034, "b_d", "ModelParameters.dressing.width", ParameterReal {
-            get: |p| p.dressing.width, set: |p, x| p.dressing.width = x,
-        }, "dresser width b_d")
-        .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1035, "d_b", "ModelParameters.dressing.bond_fracture_depth", ParameterReal {
-            get: |p| p.dressing.bond_fracture_depth.unwrap_or(0.0),
-            set: |p, x| p.dressing.bond_fracture_depth = optional(x),
-        }, "mean grain dimension d_b removed by bond fracture (Eq. 3); 0: derived from GdynMeasured by Eq. 3, or, when that is 0 too, from the designation and the dressing (docs/MODEL.md section 5); a d_b below d_g/2 releases no grain")
-        .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1036, "GdynMeasured", "ModelParameters.dressing.measured_grain_density", ParameterReal {
-            get: |p| p.dressing.measured_grain_density.unwrap_or(0.0),
-            set: |p, x| p.dressing.measured_grain_density = optional(x),
-        }, "measured dynamic grain density G_dyn of the dressed wheel: d_b follows from it by Eq. 3 (the paper's way in) when d_b is 0; 0: none")
-        .unit("1/m2", Some("1/mm2")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1037, "helixShift", "ModelParameters.dressing.helix_shift", ParameterBoolean {
-            get: |p| p.dressing.helix_shift, set: |p, x| p.dressing.helix_shift = x,
-        }, "keep the helix shift of the dresser path (the paper ignores it)"),
-        Variable::new(1038, "fractureRule", "ModelParameters.dressing.fracture_rule", ParameterEnumeration {
-            ty: &FRACTURE_RULE_TYPE,
-            get: |p| match p.dressing.fracture_rule {
-                FractureAmplitudeRule::AsPrinted => 1,
-                FractureAmplitudeRule::OverlapDivides => 2,
-            },
-            set: |p, x| {
-                p.dressing.fracture_rule = match x {
-                    1 => FractureAmplitudeRule::AsPrinted,
-                    2 => FractureAmplitudeRule::OverlapDivides,
-                    _ => return false,
-                };
-                true
-            },
-        }, "reading of the fracture amplitude of Eq. 2"),
-        // Process and machine.
-        Variable::new(1040, "v_s", "ModelParameters.process.cutting_speed", ParameterReal {
-            get: |p| p.process.cutting_speed, set: |p, x| p.process.cutting_speed = x,
-        }, "cutting speed v_s")
-        .unit("m/s", None).range(NONNEG.0, NONNEG.1),
-        Variable::new(1041, "v_w", "ModelParameters.process.work_speed", ParameterReal {
-            get: |p| p.process.work_speed, set: |p, x| p.process.work_speed = x,
-        }, "work speed v_w")
-        .unit("m/s", Some("m/min")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1042, "k_m", "ModelParameters.process.machine_stiffness", ParameterReal {
-            get: |p| p.process.machine_stiffness, set: |p, x| p.process.machine_stiffness = x,
-        }, "machine-wheel-workpiece stiffness per unit width k_m (Eq. 24)")
-        .unit("N/m2", Some("N/(mm.um)")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1043, "useMachineStiffness", "ModelParameters.process.use_machine_stiffness",
-            ParameterBoolean {
-                get: |p| p.process.use_machine_stiffness, set: |p, x| p.process.use_machine_stiffness = x,
-            }, "a_e = a - Fn / k_m (Eq. 24) when true, else a_e = a"),
-        Variable::new(1044, "hcuMax", "ModelParameters.process.max_uncut_chip_thickness", ParameterReal {
-            get: |p| p.process.max_uncut_chip_thickness.unwrap_or(0.0),
-            set: |p, x| p.process.max_uncut_chip_thickness = optional(x),
-        }, "maximum uncut chip thickness h_cu,MAX; 0: computed by Eq. 18 from L")
-        .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1045, "L", "ModelParameters.process.grit_spacing", ParameterReal {
-            get: |p| p.process.grit_spacing.unwrap_or(0.0), set: |p, x| p.process.grit_spacing = optional(x),
-        }, "mean distance L between surface grits along the cutting direction, for Eq. 18; 0: from the designation and the dressing")
-        .unit("m", Some("mm")).range(NONNEG.0, NONNEG.1),
-        // Contact law.
-        Variable::new(1050, "rho_s", "ModelParameters.contact.sharpness_radius", ParameterReal {
-            get: |p| p.contact.sharpness_radius.unwrap_or(0.0), set: |p, x| p.contact.sharpness_radius = optional(x),
-        }, "cutting-edge sharpness radius rho_s; 0: from the designation (Table 1 for its wheels)")
-        .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1051, "rho_sStd", "ModelParameters.contact.sharpness_std", ParameterReal {
-            get: |p| p.contact.sharpness_std, set: |p, x| p.contact.sharpness_std = x,
-        }, "standard deviation of rho_s from grit to grit (0: every grit rho_s)")
-        .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1052, "sigma_y", "ModelParameters.contact.yield_stress", ParameterReal {
-            get: |p| p.contact.yield_stress.unwrap_or(0.0), set: |p, x| p.contact.yield_stress = optional(x),
-        }, "effective yield stress sigma_y of the workpiece; 0: Johnson-Cook (Eq. 27) from the jc* parameters")
-        .unit("Pa", Some("MPa")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1053, "jcStrain", "ModelParameters.contact.johnson_cook.plastic_strain", ParameterReal {
-            get: |p| p.contact.johnson_cook.plastic_strain, set: |p, x| p.contact.johnson_cook.plastic_strain = x,
-        }, "Johnson-Cook plastic strain (used when sigma_y is 0)")
-        .range(NONNEG.0, NONNEG.1),
-        Variable::new(1054, "jcStrainRate", "ModelParameters.contact.johnson_cook.strain_rate", ParameterReal {
-            get: |p| p.contact.johnson_cook.strain_rate, set: |p, x| p.contact.johnson_cook.strain_rate = x,
-        }, "Johnson-Cook plastic strain rate (used when sigma_y is 0)")
-        .unit("1/s", None).range(NONNEG.0, NONNEG.1),
-        Variable::new(1055, "jcReferenceStrainRate", "ModelParameters.contact.johnson_cook.reference_strain_rate",
-            ParameterReal {
-                get: |p| p.contact.johnson_cook.reference_strain_rate,
-                set: |p, x| p.contact.johnson_cook.reference_strain_rate = x,
-            }, "Johnson-Cook reference strain rate (used when sigma_y is 0)")
-        .unit("1/s", None).range(NONNEG.0, NONNEG.1),
-        Variable::new(1056, "jcTemperature", "ModelParameters.contact.johnson_cook.temperature", ParameterReal {
-            get: |p| p.contact.johnson_cook.temperature, set: |p, x| p.contact.johnson_cook.temperature = x,
-        }, "Johnson-Cook temperature T (used when sigma_y is 0)")
-        .unit("K", None).range(NONNEG.0, NONNEG.1),
-        Variable::new(1057, "cuttingArc", "ModelParameters.contact.cutting_arc", ParameterEnumeration {
-            ty: &CUTTING_ARC_TYPE,
-            get: |p| match p.contact.cutting_arc {
-                CuttingArcReading::DeepestTip => 1,
-                CuttingArcReading::WorkpieceFace => 2,
-            },
-            set: |p, x| {
-                p.contact.cutting_arc = match x {
-                    1 => CuttingArcReading::DeepestTip,
-                    2 => CuttingArcReading::WorkpieceFace,
-                    _ => return false,
-                };
-                true
-            },
-        }, "which grits take part on the A-B side"),
-        Variable::new(1059, "shawFactor", "ModelParameters.contact.shaw_factor", ParameterEnumeration {
-            ty: &SHAW_FACTOR_TYPE,
-            get: |p| match p.contact.shaw_factor {
-                ShawFactorReading::SineAsPrinted => 1,
-                ShawFactorReading::CosineResultant => 2,
-            },
-            set: |p, x| {
-                p.contact.shaw_factor = match x {
-                    1 => ShawFactorReading::SineAsPrinted,
-                    2 => ShawFactorReading::CosineResultant,
-                    _ => return false,
-                };
-                true
-            },
-        }, "how mu enters Shaw's law (Eq. 21)"),
-        Variable::new(1065, "peakDepth", "ModelParameters.contact.peak_depth", ParameterEnumeration {
-            ty: &PEAK_DEPTH_TYPE,
-            get: |p| match p.contact.peak_depth {
-                PeakDepthReading::DeepestGrit => 1,
-                PeakDepthReading::LargestInContact => 2,
-            },
-            set: |p, x| {
-                p.contact.peak_depth = match x {
-                    1 => PeakDepthReading::DeepestGrit,
-                    2 => PeakDepthReading::LargestInContact,
-                    _ => return false,
-                };
-                true
-            },
-        }, "which y_p,MAX enters Eq. 16"),
-        Variable::new(1058, "contactDamping", "ModelParameters.contact.damping", ParameterReal {
-            get: |p| p.contact.damping, set: |p, x| p.contact.damping = x,
-        }, "damping coefficient c of the contact (Eq. 22); explicit solver only")
-        .range(NONNEG.0, NONNEG.1),
-        // Solver.
-        Variable::new(1060, "solver", "ModelParameters.solver.kind", ParameterEnumeration {
-            ty: &SOLVER_TYPE,
-            get: |p| match p.solver.kind {
-                SolverKind::Static => 1,
-                SolverKind::Explicit => 2,
-            },
-            set: |p, x| {
-                p.solver.kind = match x {
-                    1 => SolverKind::Static,
-                    2 => SolverKind::Explicit,
-                    _ => return false,
-                };
-                true
-            },
-        }, "equilibrium solver"),
-        Variable::new(1061, "tolerance", "ModelParameters.solver.tolerance", ParameterReal {
-            get: |p| p.solver.tolerance, set: |p, x| p.solver.tolerance = x,
-        }, "relative force residual at which the state counts as balanced")
-        .range(Some(0.0), Some(1.0)),
-        Variable::new(1062, "maxSteps", "ModelParameters.solver.max_steps", ParameterInteger {
-            get: |p| to_i32(p.solver.max_steps), set: |p, x| p.solver.max_steps = x as u64,
-        }, "explicit solver: largest number of time steps")
-        .range(Some(1.0), Some(I32_MAX)),
-        Variable::new(1063, "timeStepFraction", "ModelParameters.solver.time_step_fraction", ParameterReal {
-            get: |p| p.solver.time_step_fraction, set: |p, x| p.solver.time_step_fraction = x,
-        }, "explicit solver: fraction of the critical time step used")
-        .range(Some(0.0), Some(1.0)),
-        Variable::new(1064, "dampingRatio", "ModelParameters.solver.damping_ratio", ParameterReal {
-            get: |p| p.solver.damping_ratio, set: |p, x| p.solver.damping_ratio = x,
-        }, "explicit solver: global damping ratio of the lowest modes")
-        .range(NONNEG.0, NONNEG.1),
-        // Ensemble.
-        Variable::new(1070, "nWheels", "ModelParameters.ensemble.wheels", ParameterInteger {
-            get: |p| to_i32(u64::from(p.ensemble.wheels)), set: |p, x| p.ensemble.wheels = x as u32,
-        }, "number of random wheels every result is averaged over")
-        .range(Some(1.0), Some(f64::from(grinding_contact::parameters::MAX_WHEELS))),
-        // The response map.
-        Variable::new(1080, "responseMode", "ModelParameters.response.mode", ParameterEnumeration {
-            ty: &RESPONSE_MODE_TYPE,
-            get: |p| match p.response.mode {
-                ResponseMode::Exact => 1,
-                ResponseMode::Map => 2,
-            },
-            set: |p, x| {
-                p.response.mode = match x {
-                    1 => ResponseMode::Exact,
-                    2 => ResponseMode::Map,
-                    _ => return false,
-                };
-                true
-            },
-        }, "exact solves at every step, or the smooth response map over the envelope (loads outside it solved exactly, with a warning)"),
-        Variable::new(1081, "mapFnMin", "ModelParameters.response.normal_force_min", ParameterReal {
-            get: |p| p.response.normal_force_min, set: |p, x| p.response.normal_force_min = x,
-        }, "response map: smallest specific normal force F_n' of the envelope")
-        .unit("N/m", Some("N/mm")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1082, "mapFnMax", "ModelParameters.response.normal_force_max", ParameterReal {
-            get: |p| p.response.normal_force_max, set: |p, x| p.response.normal_force_max = x,
-        }, "response map: largest specific normal force F_n' of the envelope")
-        .unit("N/m", Some("N/mm")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1083, "mapMuMin", "ModelParameters.response.force_ratio_min", ParameterReal {
-            get: |p| p.response.force_ratio_min, set: |p, x| p.response.force_ratio_min = x,
-        }, "response map: smallest force ratio mu = Ft / Fn of the envelope")
-        .range(NONNEG.0, NONNEG.1),
-        Variable::new(1084, "mapMuMax", "ModelParameters.response.force_ratio_max", ParameterReal {
-            get: |p| p.response.force_ratio_max, set: |p, x| p.response.force_ratio_max = x,
-        }, "response map: largest force ratio mu = Ft / Fn of the envelope")
-        .range(NONNEG.0, NONNEG.1),
-        Variable::new(1085, "mapAeMin", "ModelParameters.response.effective_depth_min", ParameterReal {
-            get: |p| p.response.effective_depth_min, set: |p, x| p.response.effective_depth_min = x,
-        }, "response map: smallest effective depth of cut a_e (Eq. 24) of the envelope")
-        .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
-        Variable::new(1086, "mapAeMax", "ModelParameters.response.effective_depth_max", ParameterReal {
-            get: |p| p.response.effective_depth_max, set: |p, x| p.response.effective_depth_max = x,
-        }, "response map: largest effective depth of cut a_e of the envelope")
-        .unit("m", Some("um")).range(NONNEG.0, NONNEG.1),
-    ]);
+    v.extend(grinding_contact::parameters::declared().iter().filter_map(|p| declared(p, parameter_access)));
     v
 }
 
@@ -897,28 +540,6 @@ mod tests {
         }
         assert!(checked >= 30, "only {checked} variables checked");
         assert!(ModelParameters::default().validate().is_ok() && Loads::default().check().is_ok());
-    }
-
-    #[test]
-    fn a_declared_bound_the_library_refuses_is_refused_naming_its_variables_field() {
-        use grinding_contact::Error;
-        // The FMU lets every value within the declared [min, max] through to the build; where
-        // the library's range is narrower, the error must still name the variable.
-        let mut refused = Vec::new();
-        for v in variables() {
-            for bound in [v.min, v.max].into_iter().flatten().filter(|b| b.is_finite()) {
-                match error_of(&v, bound) {
-                    None => {}
-                    Some(Error::Parameter { path, .. }) => {
-                        assert_eq!(path, v.field, "{} = {bound}", v.name);
-                        refused.push(format!("{} = {bound}", v.name));
-                    }
-                    Some(other) => panic!("{} = {bound}: {other:?}", v.name),
-                }
-            }
-        }
-        // Some bounds are refused (e.g. nu_s = 0.5, h_s = 0, d_s = 0).
-        assert!(refused.len() >= 10, "{refused:?}");
     }
 
     #[test]

@@ -66,15 +66,15 @@ impl Slice {
     /// Resolves and checks the slice of `parameters` for grains of diameter `grain_diameter`.
     pub fn new(parameters: &ModelParameters, grain_diameter: f64) -> Result<Self> {
         let g = &parameters.geometry;
-        let d_s = WHEEL_DIAMETER.range(g.wheel_diameter, 0.02, 2.0)?;
+        let d_s = WHEEL_DIAMETER.check(g.wheel_diameter)?;
         let width = g.slice_width.unwrap_or(SLICE_WIDTH_IN_GRAINS * grain_diameter);
-        SLICE_WIDTH.range(width, 3.0 * grain_diameter, 50e-3)?;
+        SLICE_WIDTH.at_least(width, 3.0 * grain_diameter)?;
+        SLICE_HEIGHT.check(g.slice_height)?;
         let height = SLICE_HEIGHT.range(g.slice_height, 4.0 * grain_diameter, 0.25 * d_s)?;
         let mut slice = Self { radius: 0.5 * d_s, width, height, half_length: f64::INFINITY };
         slice.half_length = slice.half_chord();
         if let Some(length) = g.slice_length {
-            let shortest = 2.0 * (WINDOW_HALF_LENGTH + 2.0 * WINDOW_GUARD);
-            let length = SLICE_LENGTH.range(length, shortest, 2.0 * slice.radius)?;
+            let length = SLICE_LENGTH.at_most(length, 2.0 * slice.radius)?;
             slice.half_length = slice.half_length.min(0.5 * length);
         }
         if slice.half_chord() < WINDOW_HALF_LENGTH + 2.0 * WINDOW_GUARD {

@@ -131,8 +131,8 @@ impl ExplicitSolver {
     /// a non-positive mass or inertia of a free element, or out-of-range settings.
     pub fn new(body: &Body, settings: ExplicitSettings) -> Result<Self> {
         // The fields that come from SolverParameters report under their parameter's field.
-        TIME_STEP_FRACTION.positive(settings.time_step_fraction, 1.0)?;
-        DAMPING_RATIO.range(settings.damping_ratio, 0.0, 100.0)?;
+        TIME_STEP_FRACTION.check(settings.time_step_fraction)?;
+        DAMPING_RATIO.check(settings.damping_ratio)?;
         TOLERANCE.positive(settings.tolerance, 1.0)?;
         check_range("kinetic_energy_tolerance", settings.kinetic_energy_tolerance, 0.0, 1.0)?;
         if let Some(omega) = settings.fundamental_angular_frequency {

@@ -94,17 +94,15 @@ impl WheelProperties {
         }
 
         let young_modulus = match parameters.young_modulus {
-            Some(e) => YOUNG_MODULUS.range(e, 1e9, 200e9)?,
+            Some(e) => YOUNG_MODULUS.check(e)?,
             None => grade::young_modulus(designation.grade)?,
         };
 
         let nu = parameters.poisson_ratio;
-        if !(nu.is_finite() && nu > 0.0 && nu < 0.5) {
-            return Err(POISSON_RATIO.error(nu, "0 < value < 0.5"));
-        }
+        POISSON_RATIO.check(nu)?;
 
         let density = match parameters.density {
-            Some(rho) => DENSITY.range(rho, 500.0, 6000.0)?,
+            Some(rho) => DENSITY.check(rho)?,
             None => designation.abrasive_material().grain_density() * volume_fraction,
         };
 

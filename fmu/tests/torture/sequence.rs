@@ -330,11 +330,12 @@ pub fn run(fmu: &Fmu, rec: &mut Recorder) {
     rec.case("fmi2Terminate after fmi2DoStep returned fmi2Error", || {
         let mut problems = Vec::new();
         assert_eq!(a.set_state(s.step_state), OK);
-        // Within the declared range (0 <= Fn), beyond the library's (Fn <= 1e7 N/m).
-        assert_eq!(a.set_real("Fn", 1e300), OK, "{}", a.log.text());
+        // Within the declared range (0 <= a), but a load the model cannot balance: a = 0 under
+        // the normal force leaves a_e = a - F_n'/k_m <= 0 (Eq. 24).
+        assert_eq!(a.set_real("a", 0.0), OK, "{}", a.log.text());
         a.log.clear();
         let got = a.do_step(a.time(), 1.0);
-        expect_status(&mut problems, got, &[ERROR], &a.log, &["fmi2DoStep", "Fn"]);
+        expect_status(&mut problems, got, &[ERROR], &a.log, &["fmi2DoStep", "(FMU variable a)"]);
         a.log.clear();
         // SAFETY: valid instance.
         let t = unsafe { (fmu.terminate)(a.c) };
