@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::parameters::{Loads, ModelParameters, SolverKind};
 pub use crate::pipeline::{pressure_profile_positions, PRESSURE_PROFILE_HALF_WIDTH, PRESSURE_PROFILE_POINTS};
-use crate::pipeline::{Factors, PackedWheel, WheelModel, WheelResult};
+use crate::pipeline::{Factors, PackedWheel, Valid, WheelModel, WheelResult};
 use crate::process::{geometric_contact_length, LoadCase};
 
 /// The balanced state for one set of loads, averaged over the ensemble of wheels.
@@ -82,7 +82,7 @@ pub struct ContactModel {
     parameters: ModelParameters,
     /// The same, resolved (`ModelParameters::resolved`): what the wheels were built and are
     /// solved with.
-    resolved: ModelParameters,
+    resolved: Valid<ModelParameters>,
     wheels: Vec<WheelModel>,
 }
 
@@ -108,7 +108,7 @@ impl ContactModel {
         let parameters = &parameters.resolved()?;
         let seeds = ensemble_seeds(parameters);
         Self::assemble(given, parameters, &seeds, &|_| {}, &|k| {
-            WheelModel::build_valid(parameters, seeds[k], Factors::Compute)
+            WheelModel::build_with(parameters, seeds[k], Factors::Compute)
         })
     }
 
@@ -122,7 +122,7 @@ impl ContactModel {
         let parameters = &parameters.resolved()?;
         let seeds = ensemble_seeds(parameters);
         Self::assemble(given, parameters, &seeds, progress, &|k| {
-            WheelModel::build_valid(parameters, seeds[k], Factors::Cached)
+            WheelModel::build_with(parameters, seeds[k], Factors::Cached)
         })
     }
 
@@ -135,7 +135,7 @@ impl ContactModel {
         ensemble_seeds(parameters)
             .par_iter()
             .map(|&seed| {
-                let packed = PackedWheel::pack_valid(parameters, seed)?;
+                let packed = PackedWheel::pack(parameters, seed)?;
                 progress(seed);
                 Ok(packed)
             })
@@ -163,14 +163,14 @@ impl ContactModel {
             )));
         }
         Self::assemble(given, parameters, &seeds, progress, &|k| {
-            WheelModel::from_packing_valid(parameters, &packings[k], Factors::Cached)
+            WheelModel::from_packing_with(parameters, &packings[k], Factors::Cached)
         })
     }
 
     /// Builds wheel k of `seeds` with `build`, in parallel, and frees its factor.
     fn assemble(
         given: &ModelParameters,
-        parameters: &ModelParameters,
+        parameters: &Valid<ModelParameters>,
         seeds: &[u64],
         progress: &(dyn Fn(&WheelBuilt) + Sync),
         build: &(dyn Fn(usize) -> Result<WheelModel> + Sync),

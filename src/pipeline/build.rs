@@ -6,6 +6,7 @@ use std::time::Instant;
 use nalgebra::Vector3;
 use serde::Serialize;
 
+use super::IntoValid;
 use crate::body::{BeamMaterial, Body};
 use crate::calibration;
 use crate::dressing::{self, DressingOutcome};
@@ -114,13 +115,8 @@ pub struct PackedWheel {
 
 impl PackedWheel {
     /// Packs and bonds wheel number `seed` of `parameters` (MODEL.md section 3).
-    pub fn pack(parameters: &ModelParameters, seed: u64) -> Result<Self> {
-        let parameters = &parameters.resolved()?;
-        Self::pack_valid(parameters, seed)
-    }
-
-    /// [`PackedWheel::pack`] of parameters that passed `ModelParameters::validate`.
-    pub(crate) fn pack_valid(parameters: &ModelParameters, seed: u64) -> Result<Self> {
+    pub fn pack(parameters: &impl IntoValid, seed: u64) -> Result<Self> {
+        let parameters = &*parameters.valid()?;
         let properties = WheelProperties::from_parameters(&parameters.wheel)?;
         let d_g = properties.mean_grain_diameter;
         let slice = Slice::new(parameters, d_g)?;
@@ -191,20 +187,15 @@ pub struct DressedWheel {
 
 impl DressedWheel {
     /// Packs, bonds, calibrates and dresses wheel number `seed` of `parameters`.
-    pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
-        let parameters = &parameters.resolved()?;
-        Self::from_packing_valid(parameters, &PackedWheel::pack_valid(parameters, seed)?)
+    pub fn build(parameters: &impl IntoValid, seed: u64) -> Result<Self> {
+        let parameters = &*parameters.valid()?;
+        Self::from_packing(parameters, &PackedWheel::pack(parameters, seed)?)
     }
 
     /// Calibrates and dresses a packed wheel with the dressing of `parameters`; an error when
     /// the packing was made from other wheel, geometry or packing parameters.
-    pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
-        let parameters = &parameters.resolved()?;
-        Self::from_packing_valid(parameters, packed)
-    }
-
-    /// [`DressedWheel::from_packing`] of parameters that passed `ModelParameters::validate`.
-    pub(crate) fn from_packing_valid(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
+    pub fn from_packing(parameters: &impl IntoValid, packed: &PackedWheel) -> Result<Self> {
+        let parameters = &*parameters.valid()?;
         if !packed.serves(parameters) {
             return Err(Error::Usage(
                 "the packing was made from other wheel, geometry or packing parameters".into(),

@@ -17,6 +17,6 @@ pub use build::{BodyReport, BuildTimes, DressedWheel, PackedWheel};
 pub use summary::{
     pressure_profile_positions, WheelResult, PRESSURE_PROFILE_HALF_WIDTH, PRESSURE_PROFILE_POINTS,
 };
-pub use validate::MAX_CUTTING_SPEED;
+pub use validate::{IntoValid, Valid, MAX_CUTTING_SPEED};
 pub(crate) use wheel::Factors;
 pub use wheel::WheelModel;

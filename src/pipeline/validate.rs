@@ -8,6 +8,8 @@
 //! functions the build uses, which report under the same fields. It sits above the stages it
 //! calls, so that `parameters` needs no stage to declare its ranges.
 
+use std::borrow::Cow;
+
 use crate::error::{Field, Result};
 use crate::geometry::Slice;
 use crate::parameters::field::*;
@@ -16,13 +18,64 @@ use crate::wheel::WheelProperties;
 
 pub use crate::parameters::MAX_CUTTING_SPEED;
 
+/// Parameters that passed [`ModelParameters::resolved`]: every per-wheel default filled in and
+/// every value checked. Only `resolved` makes one, so a stage that takes it reads the values
+/// without checking them again; it reads as the parameters it holds (`Deref`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Valid<T>(T);
+
+impl<T> Valid<T> {
+    /// The parameters.
+    pub fn into_inner(self) -> T {
+        self.0
+    }
+}
+
+impl<T> std::ops::Deref for Valid<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        &self.0
+    }
+}
+
+impl PartialEq<ModelParameters> for Valid<ModelParameters> {
+    fn eq(&self, other: &ModelParameters) -> bool {
+        self.0 == *other
+    }
+}
+
+impl PartialEq<Valid<ModelParameters>> for ModelParameters {
+    fn eq(&self, other: &Valid<ModelParameters>) -> bool {
+        *self == other.0
+    }
+}
+
+/// What a public entry takes: parameters as given, resolved and checked on the way in, or
+/// parameters already [`Valid`], taken as they are.
+pub trait IntoValid {
+    /// These parameters, resolved and checked.
+    fn valid(&self) -> Result<Cow<'_, Valid<ModelParameters>>>;
+}
+
+impl IntoValid for ModelParameters {
+    fn valid(&self) -> Result<Cow<'_, Valid<ModelParameters>>> {
+        self.resolved().map(Cow::Owned)
+    }
+}
+
+impl IntoValid for Valid<ModelParameters> {
+    fn valid(&self) -> Result<Cow<'_, Valid<ModelParameters>>> {
+        Ok(Cow::Borrowed(self))
+    }
+}
+
 impl ModelParameters {
     /// These parameters with every per-wheel default that is `None` (density, d_b without a
     /// measured G_dyn, rho_s, L) taken from the designation and the dressing
     /// ([`crate::validation::designation_defaults`]), checked
-    /// ([`ModelParameters::validate`]). Every stage works on resolved parameters; a resolved
-    /// set resolves to itself.
-    pub fn resolved(&self) -> Result<ModelParameters> {
+    /// ([`ModelParameters::validate`]): the [`Valid`] parameters every stage takes. A
+    /// resolved set resolves to itself.
+    pub fn resolved(&self) -> Result<Valid<ModelParameters>> {
         let mut p = self.clone();
         // One spelling per designation (the parser takes lower case and spaces), so that the
         // paper wheels' records and cases are found whatever the user typed.
@@ -58,7 +111,7 @@ impl ModelParameters {
             )?;
         }
         p.validate()?;
-        Ok(p)
+        Ok(Valid(p))
     }
 
     /// Checks every parameter once, with its field's path in the error: first each declared

@@ -9,6 +9,7 @@ use nalgebra::Vector3;
 use super::build::{BodyReport, BuildTimes, DressedWheel, PackedWheel};
 use super::model_cache;
 use super::summary::{summarise, WheelResult};
+use super::{IntoValid, Valid};
 use crate::body::{add_offset_force, offset_displacement, Body, DOFS_PER_ELEMENT};
 use crate::cache::CacheLocation;
 use crate::contact::equilibrium::{
@@ -90,46 +91,43 @@ pub struct WheelModel {
 impl WheelModel {
     /// Builds wheel number `seed` of `parameters`: packs, bonds, calibrates, dresses, factors
     /// the stiffness and solves the spun state.
-    pub fn build(parameters: &ModelParameters, seed: u64) -> Result<Self> {
-        let parameters = &parameters.resolved()?;
-        Self::build_valid(parameters, seed, Factors::Compute)
+    pub fn build(parameters: &impl IntoValid, seed: u64) -> Result<Self> {
+        Self::build_with(&*parameters.valid()?, seed, Factors::Compute)
     }
 
-    /// [`WheelModel::build`] of parameters that passed `ModelParameters::validate`.
-    pub(crate) fn build_valid(parameters: &ModelParameters, seed: u64, factors: Factors) -> Result<Self> {
-        Self::from_packing_valid(parameters, &PackedWheel::pack_valid(parameters, seed)?, factors)
+    /// [`WheelModel::build`], with the factorisation's products from `factors`.
+    pub(crate) fn build_with(
+        parameters: &Valid<ModelParameters>,
+        seed: u64,
+        factors: Factors,
+    ) -> Result<Self> {
+        Self::from_packing_with(parameters, &PackedWheel::pack(parameters, seed)?, factors)
     }
 
     /// [`WheelModel::build`] from a packed wheel (shared by the dressings of one wheel and
     /// seed): calibrates, dresses, factors and spins it.
-    pub fn from_packing(parameters: &ModelParameters, packed: &PackedWheel) -> Result<Self> {
-        let parameters = &parameters.resolved()?;
-        Self::from_packing_valid(parameters, packed, Factors::Compute)
+    pub fn from_packing(parameters: &impl IntoValid, packed: &PackedWheel) -> Result<Self> {
+        Self::from_packing_with(&*parameters.valid()?, packed, Factors::Compute)
     }
 
-    /// [`WheelModel::from_packing`] of parameters that passed `ModelParameters::validate`.
-    pub(crate) fn from_packing_valid(
-        parameters: &ModelParameters,
+    /// [`WheelModel::from_packing`], with the factorisation's products from `factors`.
+    pub(crate) fn from_packing_with(
+        parameters: &Valid<ModelParameters>,
         packed: &PackedWheel,
         factors: Factors,
     ) -> Result<Self> {
-        Self::from_dressed_valid(
-            parameters,
-            packed.seed,
-            DressedWheel::from_packing_valid(parameters, packed)?,
-            factors,
-        )
+        let dressed = DressedWheel::from_packing(parameters, packed)?;
+        Self::from_dressed_with(parameters, packed.seed, dressed, factors)
     }
 
     /// [`WheelModel::build`] from a dressed wheel: factors and spins it.
-    pub fn from_dressed(parameters: &ModelParameters, seed: u64, dressed: DressedWheel) -> Result<Self> {
-        let parameters = &parameters.resolved()?;
-        Self::from_dressed_valid(parameters, seed, dressed, Factors::Compute)
+    pub fn from_dressed(parameters: &impl IntoValid, seed: u64, dressed: DressedWheel) -> Result<Self> {
+        Self::from_dressed_with(&*parameters.valid()?, seed, dressed, Factors::Compute)
     }
 
-    /// [`WheelModel::from_dressed`] of parameters that passed `ModelParameters::validate`.
-    fn from_dressed_valid(
-        parameters: &ModelParameters,
+    /// [`WheelModel::from_dressed`], with the factorisation's products from `factors`.
+    fn from_dressed_with(
+        parameters: &Valid<ModelParameters>,
         seed: u64,
         dressed: DressedWheel,
         factors: Factors,
@@ -234,13 +232,13 @@ impl WheelModel {
     }
 
     /// The contact settings of `loads` for this wheel (Eqs. 18, 19, 24, 27).
-    pub fn contact_settings(&self, parameters: &ModelParameters, loads: &Loads) -> Result<ContactSettings> {
-        let parameters = &parameters.resolved()?;
+    pub fn contact_settings(&self, parameters: &impl IntoValid, loads: &Loads) -> Result<ContactSettings> {
+        let parameters = &*parameters.valid()?;
         self.settings_for(parameters, &loads.resolve(&parameters.process)?)
     }
 
-    /// The contact settings of `case` for this wheel, from parameters that passed validation.
-    fn settings_for(&self, parameters: &ModelParameters, case: &LoadCase) -> Result<ContactSettings> {
+    /// The contact settings of `case` for this wheel.
+    fn settings_for(&self, parameters: &Valid<ModelParameters>, case: &LoadCase) -> Result<ContactSettings> {
         let c = &parameters.contact;
         let p = &parameters.process;
         let yield_stress = c.yield_stress.unwrap_or_else(|| process::johnson_cook(&c.johnson_cook));
@@ -269,15 +267,15 @@ impl WheelModel {
     }
 
     /// The balanced state of this wheel under `loads` (static solver).
-    pub fn solve(&mut self, parameters: &ModelParameters, loads: &Loads) -> Result<WheelResult> {
-        let parameters = &parameters.resolved()?;
+    pub fn solve(&mut self, parameters: &impl IntoValid, loads: &Loads) -> Result<WheelResult> {
+        let parameters = &*parameters.valid()?;
         self.solve_case(parameters, &loads.resolve(&parameters.process)?)
     }
 
-    /// [`WheelModel::solve`] for a load case of parameters that passed validation.
+    /// [`WheelModel::solve`] for a load case.
     pub(crate) fn solve_case(
         &mut self,
-        parameters: &ModelParameters,
+        parameters: &Valid<ModelParameters>,
         case: &LoadCase,
     ) -> Result<WheelResult> {
         let settings = self.settings_for(parameters, case)?;
@@ -307,17 +305,17 @@ impl WheelModel {
     /// stiffness is taken from the static solver.
     pub fn solve_explicit(
         &mut self,
-        parameters: &ModelParameters,
+        parameters: &impl IntoValid,
         loads: &Loads,
     ) -> Result<(WheelResult, ExplicitOutcome)> {
-        let parameters = &parameters.resolved()?;
+        let parameters = &*parameters.valid()?;
         self.solve_explicit_case(parameters, &loads.resolve(&parameters.process)?)
     }
 
-    /// [`WheelModel::solve_explicit`] for a load case of parameters that passed validation.
+    /// [`WheelModel::solve_explicit`] for a load case.
     pub(crate) fn solve_explicit_case(
         &mut self,
-        parameters: &ModelParameters,
+        parameters: &Valid<ModelParameters>,
         case: &LoadCase,
     ) -> Result<(WheelResult, ExplicitOutcome)> {
         let settings = self.settings_for(parameters, case)?;
