@@ -9,7 +9,7 @@
 //! [`contact`] (grit-workpiece law and detection), [`solvers`] (static and explicit
 //! equilibrium), [`pipeline`] (one wheel through the stages: build, solve, summarise), [`model`] (the ensemble of
 //! random wheels: the entry point of the CLI and the FMU), [`validation`] (the paper's
-//! cases), [`report`] and `baselines` (the validation table). `cache` holds what the disk
+//! cases), [`wheel_defaults`] (the per-wheel parameters a designation implies), [`report`] and `baselines` (the validation table). `cache` holds what the disk
 //! cache of packings and built wheels shares (its location, atomic writes, checked reads).
 //! SI units throughout; conversions live in [`units`].
 //!
@@ -44,5 +44,6 @@ pub mod solvers;
 pub mod units;
 pub mod validation;
 pub mod wheel;
+pub mod wheel_defaults;
 
 pub use error::{Error, Result};

@@ -733,7 +733,7 @@ fn per_wheel_values(given: &ModelParameters, resolved: &ModelParameters) -> Stri
         (None, Some(_)) => "from GdynMeasured by Eq. 3",
         (None, None) => "from the designation",
     };
-    let rule = grinding_contact::validation::designation_defaults(&given.wheel, &given.dressing)
+    let rule = grinding_contact::wheel_defaults::designation_defaults(&given.wheel, &given.dressing)
         .map(|defaults| match defaults.case {
             Some(case) => format!("the designation's values are those of validation case {case}"),
             None => "the designation's values come from the rule of the two paper wheels (docs/MODEL.md section 5): \

@@ -72,7 +72,7 @@ impl IntoValid for Valid<ModelParameters> {
 impl ModelParameters {
     /// These parameters with every per-wheel default that is `None` (density, d_b without a
     /// measured G_dyn, rho_s, L) taken from the designation and the dressing
-    /// ([`crate::validation::designation_defaults`]), checked
+    /// ([`crate::wheel_defaults::designation_defaults`]), checked
     /// ([`ModelParameters::validate`]): the [`Valid`] parameters every stage takes. A
     /// resolved set resolves to itself.
     pub fn resolved(&self) -> Result<Valid<ModelParameters>> {
@@ -93,7 +93,7 @@ impl ModelParameters {
         if needed {
             // The user's own values first, so that an error names what the user gave.
             self.validate()?;
-            let defaults = crate::validation::designation_defaults(&p.wheel, &p.dressing)?;
+            let defaults = crate::wheel_defaults::designation_defaults(&p.wheel, &p.dressing)?;
             p.contact.sharpness_radius.get_or_insert(defaults.sharpness_radius);
             p.process.grit_spacing.get_or_insert(defaults.grit_spacing);
             if p.dressing.bond_fracture_depth.is_none() && p.dressing.measured_grain_density.is_none() {
