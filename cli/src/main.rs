@@ -175,9 +175,28 @@ enum Command {
         /// Where each case's d_b comes from: `table` (paper Table 1) or `measured` (Eq. 3 with
         /// Eq. 4 and the wheel's and dressing's mean measured G_dyn); default: the adopted one
         /// (docs/MODEL.md section 5).
-        #[arg(long, default_value = validation::BondFractureReading::ADOPTED.name())]
-        bond_fracture: String,
+        #[arg(long, value_enum, default_value_t = BondFracture(validation::BondFractureReading::ADOPTED))]
+        bond_fracture: BondFracture,
     },
+}
+
+/// `--bond-fracture`: a reading of d_b by the name the library gives it
+/// (`BondFractureReading::name`), so that clap lists and checks the names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct BondFracture(validation::BondFractureReading);
+
+impl clap::ValueEnum for BondFracture {
+    fn value_variants<'a>() -> &'a [Self] {
+        const READINGS: [BondFracture; validation::BondFractureReading::ALL.len()] = {
+            let all = validation::BondFractureReading::ALL;
+            [BondFracture(all[0]), BondFracture(all[1])]
+        };
+        &READINGS
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.name()))
+    }
 }
 
 fn main() -> ExitCode {
@@ -386,14 +405,13 @@ fn run(command: Command) -> Result<(), String> {
             plots::write_icon(&path)?;
             println!("wrote {}", path.display());
         }
-        Command::Validate { wheels, from, json, plots: plot_dir, bond_fracture } => {
-            let reading =
-                validation::BondFractureReading::from_name(&bond_fracture).map_err(|e| e.to_string())?;
+        Command::Validate { wheels, from, json, plots: plot_dir, bond_fracture: BondFracture(reading) } => {
             if from.is_some() && reading != validation::BondFractureReading::ADOPTED {
                 // The outputs of an external run (the FMU's case values) use the adopted d_b.
                 return Err(format!(
-                    "--bond-fracture {bond_fracture} with --from: the outputs read were computed with d_b \
+                    "--bond-fracture {} with --from: the outputs read were computed with d_b \
                      `{}` (allowed: --bond-fracture {} or no --from)",
+                    reading.name(),
                     validation::BondFractureReading::ADOPTED.name(),
                     validation::BondFractureReading::ADOPTED.name()
                 ));
