@@ -170,6 +170,12 @@ impl<'a> Reader<'a> {
     pub(crate) fn len(&self) -> usize {
         self.bytes.len()
     }
+    /// The bytes not read yet, all of them read.
+    pub(crate) fn rest(&mut self) -> &'a [u8] {
+        let s = &self.bytes[self.at..];
+        self.at = self.bytes.len();
+        s
+    }
     /// Whether every byte has been read.
     pub(crate) fn at_end(&self) -> bool {
         self.at == self.bytes.len()

@@ -2,60 +2,16 @@
 //! balanced state for a set of loads. This is the one entry point the front ends (CLI, FMU)
 //! call.
 
-use serde::{Deserialize, Serialize};
-
 use rayon::prelude::*;
 
+pub use crate::ensemble::ContactOutputs;
+use crate::ensemble::{combine, summarise};
 use crate::error::{Error, Result};
-use crate::parameters::{Loads, ModelParameters, SolverKind};
+use crate::parameters::{Loads, ModelParameters, ResponseMode, SolverKind};
 pub use crate::pipeline::{pressure_profile_positions, PRESSURE_PROFILE_HALF_WIDTH, PRESSURE_PROFILE_POINTS};
 use crate::pipeline::{Factors, PackedWheel, WheelModel, WheelResult};
-use crate::process::{geometric_contact_length, LoadCase};
-
-/// The balanced state for one set of loads, averaged over the ensemble of wheels.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ContactOutputs {
-    /// Contact length l_c, largest distance between grits in contact, ensemble mean [m].
-    pub contact_length: f64,
-    /// Standard deviation of l_c over the ensemble [m].
-    pub contact_length_std: f64,
-    /// Geometric contact length l_g = sqrt(d_s a_e) (Eq. 5) [m].
-    pub geometric_contact_length: f64,
-    /// Effective depth of cut a_e (Eq. 24) [m].
-    pub effective_depth: f64,
-    /// Maximum grit penetration delta_MAX, ensemble mean [m].
-    pub peak_penetration: f64,
-    /// Standard deviation of delta_MAX over the ensemble [m].
-    pub peak_penetration_std: f64,
-    /// Largest displacement of a surface grit from the unloaded, spun state, mean [m].
-    pub deflection_max: f64,
-    /// Mean displacement of the grits in contact from the unloaded, spun state [m].
-    pub deflection_mean: f64,
-    /// Grits in contact N_c, ensemble mean [-].
-    pub contacts_mean: f64,
-    /// Dynamic grain density G_dyn = N_c / (l_c b_s) (Eq. 26 with N_c) [1/m^2].
-    pub grain_density: f64,
-    /// Mean normal force per grit in contact [N].
-    pub force_mean: f64,
-    /// Largest normal force on one grit [N].
-    pub force_max: f64,
-    /// Apparent contact pressure F_n' / l_c [Pa].
-    pub apparent_pressure: f64,
-    /// Contact stiffness dF_n' / d(approach) per unit width [N/m^2].
-    pub contact_stiffness: f64,
-    /// Relative force residual |F - sum f_n| / F of the worst wheel [-].
-    pub residual: f64,
-    /// Whether every wheel of the ensemble reached the tolerance.
-    pub converged: bool,
-    /// Wheels that did not reach the tolerance: they are left out of every mean and standard
-    /// deviation (all wheels are used, and `converged` is false, only if none converged) [-].
-    pub unconverged_wheels: u32,
-    /// Whether a grit penetrated beyond its spherical tip (delta > rho_s): the tip model no
-    /// longer holds there and its force is capped (a warning).
-    pub tip_overloaded: bool,
-    /// Normal contact pressure along z, at [`pressure_profile_positions`] [Pa].
-    pub pressure_profile: [f64; PRESSURE_PROFILE_POINTS],
-}
+use crate::process::LoadCase;
+use crate::response::{ResponseMap, Source};
 
 /// One wheel of an ensemble built (what [`ContactModel::build_with_progress`] reports).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -84,7 +40,13 @@ pub struct ContactModel {
     /// solved with.
     resolved: ModelParameters,
     wheels: Vec<WheelModel>,
+    /// The response map, once built or read (`ContactModel::response_map`).
+    map: Option<std::sync::Arc<ResponseMap>>,
 }
+
+/// The relative step of the exact mode's derivatives: the loads move along the direction
+/// until one of them has changed by 1% of its size (F_n', F_t' at least 1 N/mm, a 1 um).
+const EXACT_TANGENT_STEP: f64 = 0.01;
 
 impl ContactModel {
     /// Builds every wheel of the ensemble (packing, calibration, dressing, factorisation),
@@ -195,7 +157,7 @@ impl ContactModel {
                 Ok(wheel)
             })
             .collect::<Result<Vec<_>>>()?;
-        Ok(Self { parameters: given.clone(), resolved: parameters.clone(), wheels })
+        Ok(Self { parameters: given.clone(), resolved: parameters.clone(), wheels, map: None })
     }
 
     /// The parameters the model was built from.
@@ -232,6 +194,120 @@ impl ContactModel {
             .collect()
     }
 
+    /// The response map of the ensemble over the envelope of `response` (docs/MODEL.md
+    /// section 10): read from the disk cache of `packing.cache` if this build of the code made
+    /// it before for the same parameters, else built from the wheels (and stored). The same map
+    /// either way, bit for bit.
+    pub fn response_map(&mut self) -> Result<&ResponseMap> {
+        if self.map.is_none() {
+            let location = crate::cache::CacheLocation::resolve(&self.resolved.packing.cache)?;
+            let key = crate::response::cache::key(&self.resolved);
+            let cached = match &location {
+                crate::cache::CacheLocation::Directory(d) => crate::response::cache::load(d, &key),
+                crate::cache::CacheLocation::Off => None,
+            };
+            let map = match cached {
+                Some(map) => map,
+                None => {
+                    let map = ResponseMap::build(&self.resolved, &self.wheels)?;
+                    if let crate::cache::CacheLocation::Directory(d) = &location {
+                        // A failure to store costs the next start a rebuild, nothing else.
+                        let _ = crate::response::cache::store(d, &key, &map);
+                    }
+                    map
+                }
+            };
+            self.map = Some(std::sync::Arc::new(map));
+        }
+        // Set just above.
+        Ok(self.map.as_deref().expect("the map was just set"))
+    }
+
+    /// The response map if it has been built or set.
+    pub fn built_response_map(&self) -> Option<&ResponseMap> {
+        self.map.as_deref()
+    }
+
+    /// Uses `map` (a map of this model, e.g. from a serialised FMU state) as the model's
+    /// response map; refused if it was built over another envelope.
+    pub fn set_response_map(&mut self, map: ResponseMap) -> Result<()> {
+        if map.envelope != self.resolved.response {
+            return Err(Error::Usage(
+                "the response map was built over another envelope than the model's".into(),
+            ));
+        }
+        self.map = Some(std::sync::Arc::new(map));
+        Ok(())
+    }
+
+    /// The outputs for `loads` in the model's response mode, and where they came from: exact
+    /// solves, or the map (built when first needed); in map mode, loads outside the envelope
+    /// and no normal force are solved exactly.
+    pub fn respond(&mut self, loads: &Loads) -> Result<(ContactOutputs, Source)> {
+        let case = loads.resolve(&self.resolved.process)?;
+        match self.mapped(&case)? {
+            None => Ok((self.solve(loads)?, Source::Exact)),
+            Some(Err(why)) => Ok((self.solve(loads)?, Source::OutsideEnvelope(why))),
+            Some(Ok(map)) => Ok((map.evaluate(&self.resolved, &case), Source::Map)),
+        }
+    }
+
+    /// The derivative of every Real output along the loads' `direction` at `loads` (the
+    /// Real fields of the result; its flags false, its counts 0), in the model's response mode.
+    /// From the map: its analytic derivative. Exact: the central difference of exact solves
+    /// at loads moved along `direction` until one of them changed by [`EXACT_TANGENT_STEP`] of
+    /// its size (one-sided where the step back leaves the allowed loads): a secant of the
+    /// staircase, documented in docs/MODEL.md section 10.
+    pub fn tangent(&mut self, loads: &Loads, direction: &Loads) -> Result<(ContactOutputs, Source)> {
+        let case = loads.resolve(&self.resolved.process)?;
+        let source = match self.mapped(&case)? {
+            None => Source::Exact,
+            Some(Err(why)) => Source::OutsideEnvelope(why),
+            Some(Ok(map)) => return Ok((map.tangent(&self.resolved, &case, direction), Source::Map)),
+        };
+        let scale = [
+            loads.normal_force.abs().max(1e3),
+            loads.tangential_force.abs().max(1e3),
+            loads.set_depth.abs().max(1e-6),
+        ];
+        let along = [direction.normal_force, direction.tangential_force, direction.set_depth];
+        let reach = along.iter().zip(&scale).map(|(d, s)| d.abs() / s).fold(0.0, f64::max);
+        if !(reach > 0.0 && reach.is_finite()) {
+            let here = self.solve(loads)?;
+            return Ok((combine(&here, &here, |_, _| 0.0), source));
+        }
+        let t = EXACT_TANGENT_STEP / reach;
+        let moved = |s: f64| Loads {
+            normal_force: loads.normal_force + s * direction.normal_force,
+            tangential_force: loads.tangential_force + s * direction.tangential_force,
+            set_depth: loads.set_depth + s * direction.set_depth,
+        };
+        let plus = self.solve(&moved(t))?;
+        let (minus, span) = match self.solve(&moved(-t)) {
+            Ok(minus) => (minus, 2.0 * t),
+            Err(_) => (self.solve(loads)?, t),
+        };
+        Ok((combine(&plus, &minus, |p, m| (p - m) / span), source))
+    }
+
+    /// In map mode with a normal force, the map for `case` or why `case` lies outside it;
+    /// None in exact mode or without a normal force.
+    #[allow(clippy::type_complexity)]
+    fn mapped(
+        &mut self,
+        case: &crate::process::LoadCase,
+    ) -> Result<Option<std::result::Result<std::sync::Arc<ResponseMap>, String>>> {
+        if self.resolved.response.mode == ResponseMode::Exact || case.loads.normal_force == 0.0 {
+            return Ok(None);
+        }
+        self.response_map()?;
+        let map = self.map.clone().expect("the map was just built");
+        Ok(Some(match map.outside(case) {
+            Some(why) => Err(why),
+            None => Ok(map),
+        }))
+    }
+
     /// The balanced state for `loads`. A pure function of the parameters and the loads:
     /// whatever was solved before, the same loads give the same outputs, bit for bit.
     pub fn solve(&mut self, loads: &Loads) -> Result<ContactOutputs> {
@@ -258,50 +334,4 @@ fn ensemble_outputs(
         return Err(Error::Usage("no wheel results to summarise".into()));
     }
     Ok(summarise(parameters, &case.loads, case.effective_depth, results))
-}
-
-/// Mean and sample standard deviation.
-fn mean_std(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let v: Vec<f64> = values.collect();
-    let n = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    let var = if v.len() > 1 { v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
-    (mean, var.sqrt())
-}
-
-/// Ensemble outputs from the wheel results (means over the converged wheels, in wheel order;
-/// over all of them if none converged).
-fn summarise(parameters: &ModelParameters, loads: &Loads, a_e: f64, all: &[WheelResult]) -> ContactOutputs {
-    let good: Vec<&WheelResult> = all.iter().filter(|r| r.equilibrium.converged).collect();
-    let results: Vec<&WheelResult> = if good.is_empty() { all.iter().collect() } else { good };
-    let mean = |f: &dyn Fn(&WheelResult) -> f64| mean_std(results.iter().map(|r| f(r)));
-    let (contact_length, contact_length_std) = mean(&|r| r.equilibrium.contact_length);
-    let (peak_penetration, peak_penetration_std) = mean(&|r| r.equilibrium.peak_penetration);
-    let mut pressure_profile = [0.0; PRESSURE_PROFILE_POINTS];
-    for r in &results {
-        for (p, q) in pressure_profile.iter_mut().zip(&r.pressure_profile) {
-            *p += q / results.len() as f64;
-        }
-    }
-    ContactOutputs {
-        contact_length,
-        contact_length_std,
-        geometric_contact_length: geometric_contact_length(parameters.geometry.wheel_diameter, a_e),
-        effective_depth: a_e,
-        peak_penetration,
-        peak_penetration_std,
-        deflection_max: mean(&|r| r.deflection_max).0,
-        deflection_mean: mean(&|r| r.deflection_mean).0,
-        contacts_mean: mean(&|r| r.equilibrium.contacts.len() as f64).0,
-        grain_density: mean(&|r| r.grain_density).0,
-        force_mean: mean(&|r| r.force_mean).0,
-        force_max: mean(&|r| r.force_max).0,
-        apparent_pressure: if contact_length > 0.0 { loads.normal_force / contact_length } else { 0.0 },
-        contact_stiffness: mean(&|r| r.contact_stiffness).0,
-        residual: all.iter().map(|r| r.equilibrium.residual).fold(0.0, f64::max),
-        converged: all.iter().all(|r| r.equilibrium.converged),
-        unconverged_wheels: all.iter().filter(|r| !r.equilibrium.converged).count() as u32,
-        tip_overloaded: results.iter().any(|r| r.equilibrium.tip_overloaded),
-        pressure_profile,
-    }
 }

@@ -412,7 +412,8 @@ pub struct ResponseParameters {
     pub mode: ResponseMode,
     /// Smallest specific normal force F_n' of the envelope [N/m]. Default 0.5e3.
     pub normal_force_min: f64,
-    /// Largest specific normal force F_n' of the envelope [N/m]. Default 30e3.
+    /// Largest specific normal force F_n' of the envelope [N/m]. Default 25e3 (the paper's
+    /// cases reach 19.3 N/mm).
     pub normal_force_max: f64,
     /// Smallest force ratio mu = F_t'/F_n' of the envelope [-]. Default 0.3.
     pub force_ratio_min: f64,
@@ -420,7 +421,8 @@ pub struct ResponseParameters {
     pub force_ratio_max: f64,
     /// Smallest effective depth of cut a_e (Eq. 24) of the envelope [m]. Default 0.5e-6.
     pub effective_depth_min: f64,
-    /// Largest effective depth of cut a_e of the envelope [m]. Default 40e-6.
+    /// Largest effective depth of cut a_e of the envelope [m]. Default 25e-6 (the paper's
+    /// cases reach 15.3 um; a = 20 um at most).
     pub effective_depth_max: f64,
 }
 
@@ -429,11 +431,11 @@ impl Default for ResponseParameters {
         Self {
             mode: ResponseMode::Map,
             normal_force_min: 0.5e3,
-            normal_force_max: 30e3,
+            normal_force_max: 25e3,
             force_ratio_min: 0.3,
             force_ratio_max: 0.8,
             effective_depth_min: 0.5e-6,
-            effective_depth_max: 40e-6,
+            effective_depth_max: 25e-6,
         }
     }
 }

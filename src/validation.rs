@@ -493,6 +493,9 @@ pub fn parameters_for_case_with(
     // values for this wheel and dressing is what the case carries.
     p.process.max_uncut_chip_thickness = None;
     p.process.grit_spacing = Some(grit_spacing_for_case(case)?);
+    // A case is judged on the paper's l_c: exact solves at its loads, not the response map
+    // (docs/MODEL.md section 10 compares the two there).
+    p.response.mode = crate::parameters::ResponseMode::Exact;
     let loads = Loads {
         normal_force: case.normal_force,
         tangential_force: case.force_ratio * case.normal_force,
@@ -803,7 +806,9 @@ mod tests {
         let (p, loads) = parameters_for_case(&case("A46I8V-M-10").unwrap()).unwrap();
         let mut expected = ModelParameters::default();
         expected.dressing.overlap = Some(2.0); // default None means b_d / f_d = 2
-                                               // The per-wheel defaults are None and follow the designation and the dressing.
+                                               // A case is solved exactly (the paper's l_c), where the default answers from the map.
+        expected.response.mode = crate::parameters::ResponseMode::Exact;
+        // The per-wheel defaults are None and follow the designation and the dressing.
         assert_eq!(p, expected.resolved().unwrap());
         assert_eq!(p.resolved().unwrap(), p);
         let resolved = ModelParameters::default().resolved().unwrap();

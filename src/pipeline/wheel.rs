@@ -288,7 +288,7 @@ impl WheelModel {
             for c in &state.contacts {
                 forces[c.candidate] = c.force;
             }
-            let mut near = |factor: f64| {
+            let near = |factor: f64| {
                 let start: Vec<f64> = forces.iter().map(|f| f * factor).collect();
                 let near = ContactSettings { normal_force: settings.normal_force * factor, ..settings };
                 self.equilibrium(&near, Some(&start))
@@ -300,6 +300,13 @@ impl WheelModel {
             0.0
         };
         Ok(summarise(state, stiffness, self.slice.width))
+    }
+
+    /// The balanced state of `case` (static solver) without its contact stiffness (0): one
+    /// equilibrium instead of three, what the response map's design takes (`response`).
+    pub(crate) fn balance(&self, parameters: &ModelParameters, case: &LoadCase) -> Result<WheelResult> {
+        let settings = self.settings_for(parameters, case)?;
+        Ok(summarise(self.equilibrium(&settings, None)?, 0.0, self.slice.width))
     }
 
     /// The balanced state of this wheel under `loads` by damped explicit time stepping (the
@@ -413,7 +420,7 @@ impl WheelModel {
 
     /// The balanced state for `settings`, the iteration starting from the grit forces
     /// `start` (none: from no force).
-    fn equilibrium(&mut self, settings: &ContactSettings, start: Option<&[f64]>) -> Result<Equilibrium> {
+    fn equilibrium(&self, settings: &ContactSettings, start: Option<&[f64]>) -> Result<Equilibrium> {
         let mut compliance = WindowCompliance { columns: &self.columns };
         let state = match start {
             Some(forces) => equilibrium::solve_from(&self.candidates, &mut compliance, settings, forces)?,
