@@ -571,41 +571,70 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
-    _vUnknown_ref: *const fmi2ValueReference,
-    _nUnknown: usize,
-    _vKnown_ref: *const fmi2ValueReference,
-    _nKnown: usize,
-    _dvKnown: *const fmi2Real,
-    _dvUnknown: *mut fmi2Real,
+    vUnknown_ref: *const fmi2ValueReference,
+    nUnknown: usize,
+    vKnown_ref: *const fmi2ValueReference,
+    nKnown: usize,
+    dvKnown: *const fmi2Real,
+    dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
     guarded(c, Call::GetDirectionalDerivative, |i| {
-        i.fail("fmi2GetDirectionalDerivative is not provided (providesDirectionalDerivative = false)")
+        const F: &str = "fmi2GetDirectionalDerivative";
+        let unknowns = match unsafe { slice(vUnknown_ref, nUnknown) } {
+            Ok(v) => v,
+            Err(why) => return i.fail(&bad_array(F, "vUnknown_ref", "nUnknown", nUnknown, why)),
+        };
+        let (knowns, seed) = match (unsafe { slice(vKnown_ref, nKnown) }, unsafe { slice(dvKnown, nKnown) }) {
+            (Ok(k), Ok(d)) => (k, d),
+            (Err(why), _) | (_, Err(why)) => {
+                return i.fail(&bad_array(F, "vKnown_ref or dvKnown", "nKnown", nKnown, why))
+            }
+        };
+        let out = match unsafe { slice_mut(dvUnknown, nUnknown) } {
+            Ok(o) => o,
+            Err(why) => return i.fail(&bad_array(F, "dvUnknown", "nUnknown", nUnknown, why)),
+        };
+        i.directional_derivative(unknowns, knowns, seed, out)
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *const fmi2Real,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *const fmi2Real,
 ) -> fmi2Status {
     guarded(c, Call::SetRealInputDerivatives, |i| {
-        i.fail("fmi2SetRealInputDerivatives is not supported (canInterpolateInputs = false)")
+        const F: &str = "fmi2SetRealInputDerivatives";
+        match (unsafe { slice(vr, nvr) }, unsafe { slice(order, nvr) }, unsafe { slice(value, nvr) }) {
+            (Ok(vrs), Ok(orders), Ok(values)) => i.set_input_derivatives(vrs, orders, values),
+            (Err(why), _, _) | (_, Err(why), _) | (_, _, Err(why)) => {
+                i.fail(&bad_array(F, "vr, order or value", "nvr", nvr, why))
+            }
+        }
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: fmi2Component,
-    _vr: *const fmi2ValueReference,
-    _nvr: usize,
-    _order: *const fmi2Integer,
-    _value: *mut fmi2Real,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
 ) -> fmi2Status {
     guarded(c, Call::GetRealOutputDerivatives, |i| {
-        i.fail("fmi2GetRealOutputDerivatives is not supported (maxOutputDerivativeOrder = 0)")
+        const F: &str = "fmi2GetRealOutputDerivatives";
+        let (vrs, orders) = match (unsafe { slice(vr, nvr) }, unsafe { slice(order, nvr) }) {
+            (Ok(v), Ok(o)) => (v, o),
+            (Err(why), _) | (_, Err(why)) => return i.fail(&bad_array(F, "vr or order", "nvr", nvr, why)),
+        };
+        match unsafe { slice_mut(value, nvr) } {
+            Ok(out) => i.get_output_derivatives(vrs, orders, out),
+            Err(why) => i.fail(&bad_array(F, "value", "nvr", nvr, why)),
+        }
     })
 }
 

@@ -15,6 +15,7 @@ use std::path::PathBuf;
 
 use grinding_contact::model::{ContactModel, ContactOutputs, WheelBuilt};
 use grinding_contact::parameters::{Loads, ModelParameters};
+use grinding_contact::response::{ResponseMap, Source};
 use model_description::{Access, Causality, Value, VarType, Variable, LOG_CATEGORIES};
 
 use crate::phase::{Call, Phase};
@@ -114,12 +115,27 @@ pub struct Instance {
     /// step whose inputs were set to the values they had is not solved again: the outputs are
     /// a pure function of the parameters and the loads.
     solved_for: Option<Loads>,
+    /// First time derivatives of the inputs (fmi2SetRealInputDerivatives) for the next step,
+    /// with respect to its beginning: the step's loads are u + h du/dt. Consumed by the step.
+    input_derivatives: Loads,
+    /// First time derivatives of the outputs at the current time (fmi2GetRealOutputDerivatives):
+    /// J du/dt of the last step, None for zero (no input derivatives were set).
+    output_derivatives: Option<ContactOutputs>,
+    /// A response map from a deserialised state, used when the model of its parameters is
+    /// rebuilt (instead of building the map again).
+    pending_map: Option<(ModelParameters, ResponseMap)>,
+    /// Whether the last loads solved lay outside the map's envelope (its warning is given
+    /// when they leave it, not at every step outside).
+    outside_envelope: bool,
     /// Strings returned by fmi2GetString, valid until the next call.
     strings: Vec<CString>,
     /// The threads that build and solve the model: the instance's own, joined when it is
     /// dropped (fmi2FreeInstance), so that none outlives it.
     workers: Workers,
 }
+
+/// Loads of zero: the input derivatives when none are set.
+const ZERO_LOADS: Loads = Loads { normal_force: 0.0, tangential_force: 0.0, set_depth: 0.0 };
 
 /// Where a build run by the workers posts each wheel and its result for the host's thread.
 #[derive(Default)]
@@ -208,6 +224,10 @@ impl Instance {
             solved_for: None,
             dirty: true,
             failed_build: None,
+            input_derivatives: ZERO_LOADS,
+            output_derivatives: None,
+            pending_map: None,
+            outside_envelope: false,
             strings: Vec::new(),
             workers: Workers::default(),
         }
@@ -350,9 +370,9 @@ impl Instance {
         status::OK
     }
 
-    /// Builds the model when none matches the parameters, and solves it for the current loads
-    /// when the outputs are stale. The state is left as it was on error.
-    fn ensure_solved(&mut self) -> Result<(), String> {
+    /// Builds the model when none matches the parameters (and, in map mode, its response
+    /// map). The state is left as it was on error. Returns whether a model was built.
+    fn ensure_model(&mut self) -> Result<bool, String> {
         let needs_build = self.model.as_ref().is_none_or(|m| *m.parameters() != self.parameters);
         if needs_build {
             if let Some((parameters, message)) = &self.failed_build {
@@ -366,7 +386,7 @@ impl Instance {
                 &format!("building {} random wheels", self.parameters.ensemble.wheels),
             );
             let started = std::time::Instant::now();
-            let model = match self.build_model() {
+            let mut model = match self.build_model() {
                 Ok(m) => m,
                 Err(e) => {
                     let message = format!("model build failed: {e}{}", self.variable_of(&e));
@@ -374,7 +394,6 @@ impl Instance {
                     return Err(message);
                 }
             };
-            self.failed_build = None;
             self.log(
                 status::OK,
                 category::SOLVER,
@@ -385,27 +404,76 @@ impl Instance {
                 category::SOLVER,
                 &per_wheel_values(&self.parameters, model.resolved_parameters()),
             );
+            if model.resolved_parameters().response.mode == grinding_contact::parameters::ResponseMode::Map {
+                let started = std::time::Instant::now();
+                let from_state = self
+                    .pending_map
+                    .take()
+                    .filter(|(p, _)| *p == self.parameters)
+                    .is_some_and(|(_, map)| model.set_response_map(map).is_ok());
+                let map = match from_state {
+                    true => model.built_response_map().ok_or_else(|| "no response map (internal)".to_string()),
+                    false => self.workers.install(|| model.response_map().map(|_| ()))?.map_err(|e| {
+                        let message = format!(
+                            "response map failed: {e}{} (FMU variables mapFnMin, mapFnMax, mapMuMin, mapMuMax, mapAeMin, mapAeMax: the envelope; or responseMode = exact)",
+                            variable_of(&self.variables, &e)
+                        );
+                        self.failed_build = Some((self.parameters.clone(), message.clone()));
+                        message
+                    }).and_then(|()| model.built_response_map().ok_or_else(|| "no response map (internal)".to_string())),
+                }?;
+                self.log(
+                    status::OK,
+                    category::SOLVER,
+                    &format!(
+                        "response map over F_n' {}..{} N/m, mu {}..{}, a_e {}..{} m: {} design loads, largest residual {:e}, ready in {:.3} s{}",
+                        map.envelope.normal_force_min,
+                        map.envelope.normal_force_max,
+                        map.envelope.force_ratio_min,
+                        map.envelope.force_ratio_max,
+                        map.envelope.effective_depth_min,
+                        map.envelope.effective_depth_max,
+                        map.design_points,
+                        map.residual,
+                        started.elapsed().as_secs_f64(),
+                        if from_state { " (from the restored state)" } else { "" }
+                    ),
+                );
+            }
+            self.failed_build = None;
             self.model = Some(model);
             self.dirty = true;
         }
-        let current = !needs_build && self.outputs.is_some() && self.solved_for == Some(self.loads);
+        Ok(needs_build)
+    }
+
+    /// Builds the model when none matches the parameters, and solves it for `loads` when the
+    /// outputs are stale. The state is left as it was on error.
+    fn ensure_solved_at(&mut self, loads: Loads) -> Result<(), String> {
+        let built = self.ensure_model()?;
+        let current = !built && self.outputs.is_some() && self.solved_for == Some(loads);
         if current && self.dirty {
             self.log(status::OK, category::SOLVER, "the loads are those of the balanced state: outputs kept");
         } else if self.dirty || self.outputs.is_none() {
-            let outputs = self.solve()?;
+            let outputs = self.solve(loads)?;
             self.outputs = Some(outputs);
-            self.solved_for = Some(self.loads);
+            self.solved_for = Some(loads);
         }
         self.dirty = false;
         Ok(())
     }
 
-    /// The balanced state for the current loads (the model must exist).
-    fn solve(&mut self) -> Result<ContactOutputs, String> {
-        let loads = self.loads;
+    /// [`Self::ensure_solved_at`] the inputs as set.
+    fn ensure_solved(&mut self) -> Result<(), String> {
+        self.ensure_solved_at(self.loads)
+    }
+
+    /// The outputs for `loads` in the response mode (the model must exist): exact, or from the
+    /// map; loads outside its envelope are solved exactly, with a warning when they leave it.
+    fn solve(&mut self, loads: Loads) -> Result<ContactOutputs, String> {
         let model = self.model.as_mut().ok_or_else(|| "no model built (internal)".to_string())?;
         let started = std::time::Instant::now();
-        let outputs = self.workers.install(|| model.solve(&loads))?.map_err(|e| {
+        let (outputs, source) = self.workers.install(|| model.respond(&loads))?.map_err(|e| {
             format!(
                 "no balanced state for Fn = {} N/m, Ft = {} N/m, a = {} m: {e}{}",
                 loads.normal_force,
@@ -414,19 +482,175 @@ impl Instance {
                 variable_of(&self.variables, &e)
             )
         })?;
+        let outside = matches!(source, Source::OutsideEnvelope(_));
+        if let Source::OutsideEnvelope(why) = &source {
+            if !self.outside_envelope {
+                self.log(
+                    status::WARNING,
+                    category::WARNING,
+                    &format!("the loads left the response map's envelope ({why}): solved exactly until they return (a staircase in the loads; widen the envelope with mapFnMin..mapAeMax)"),
+                );
+            }
+        } else if self.outside_envelope && source == Source::Map {
+            self.log(status::OK, category::SOLVER, "the loads are back inside the response map's envelope");
+        }
+        self.outside_envelope = outside;
         self.log(
             status::OK,
             category::SOLVER,
             &format!(
-                "balanced state for Fn = {} N/m, a = {} m in {:.3} s: residual {:e}, converged {}",
+                "balanced state for Fn = {} N/m, a = {} m in {:.6} s ({}): residual {:e}, converged {}",
                 loads.normal_force,
                 loads.set_depth,
                 started.elapsed().as_secs_f64(),
+                match source {
+                    Source::Map => "response map",
+                    Source::Exact => "exact",
+                    Source::OutsideEnvelope(_) => "exact, outside the map's envelope",
+                },
                 outputs.residual,
                 outputs.converged
             ),
         );
         Ok(outputs)
+    }
+
+    /// The derivative of every Real output along `direction` of the inputs at `loads`
+    /// (`ContactModel::tangent`: the map's, or a difference quotient of exact solves).
+    fn tangent(&mut self, loads: Loads, direction: Loads) -> Result<ContactOutputs, String> {
+        self.ensure_model()?;
+        let model = self.model.as_mut().ok_or_else(|| "no model built (internal)".to_string())?;
+        let (tangent, _) = self.workers.install(|| model.tangent(&loads, &direction))?.map_err(|e| {
+            format!(
+                "no derivative at Fn = {} N/m, Ft = {} N/m, a = {} m: {e}{}",
+                loads.normal_force,
+                loads.tangential_force,
+                loads.set_depth,
+                variable_of(&self.variables, &e)
+            )
+        })?;
+        Ok(tangent)
+    }
+
+    /// fmi2GetDirectionalDerivative: d(unknowns) = J d(knowns) at the current inputs, the
+    /// knowns inputs, the unknowns Real outputs.
+    pub fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> i32 {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        let mut direction = ZERO_LOADS;
+        for (&vr, &dv) in knowns.iter().zip(seed) {
+            match self.variable(vr) {
+                Ok(Variable { access: Access::Input { set, get }, .. }) => {
+                    if !dv.is_finite() {
+                        let name = self.variable(vr).map(|v| v.name.clone()).unwrap_or_default();
+                        return self
+                            .fail(&format!("{F}: dvKnown of {name} = {dv} (allowed: a finite value)"));
+                    }
+                    let (set, get) = (*set, *get);
+                    let sum = get(&direction) + dv;
+                    set(&mut direction, sum);
+                }
+                Ok(v) => {
+                    let name = v.name.clone();
+                    return self.fail(&format!(
+                        "{F}: vKnown_ref {vr} ({name}) is not an input (allowed: the inputs Fn, Ft, a)"
+                    ));
+                }
+                Err((_, m)) => return self.fail(&format!("{F}: vKnown_ref: {m}")),
+            }
+        }
+        for &vr in unknowns {
+            match self.variable(vr) {
+                Ok(v) if v.causality() == Causality::Output && v.var_type() == VarType::Real => {}
+                Ok(v) => {
+                    let name = v.name.clone();
+                    return self.fail(&format!("{F}: vUnknown_ref {vr} ({name}) is not a Real output"));
+                }
+                Err((_, m)) => return self.fail(&format!("{F}: vUnknown_ref: {m}")),
+            }
+        }
+        let tangent = match self.tangent(self.loads, direction) {
+            Ok(t) => t,
+            Err(e) => return self.fail(&format!("{F}: {e}")),
+        };
+        self.write_tangent(unknowns, &tangent, out);
+        status::OK
+    }
+
+    /// Writes the Real outputs `vrs` of `tangent` (checked Real outputs) into `out`.
+    fn write_tangent(&self, vrs: &[u32], tangent: &ContactOutputs, out: &mut [f64]) {
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            *slot = match self.variable(vr) {
+                Ok(v) if matches!(v.access, Access::ConstantReal(_)) => 0.0,
+                Ok(v) => match v.value(&self.parameters, &self.loads, Some(tangent)) {
+                    Some(Value::Real(x)) => x,
+                    _ => 0.0,
+                },
+                Err(_) => 0.0,
+            };
+        }
+    }
+
+    /// fmi2SetRealInputDerivatives: first derivatives of inputs for the next step.
+    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> i32 {
+        const F: &str = "fmi2SetRealInputDerivatives";
+        let mut derivatives = self.input_derivatives;
+        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
+            let v = match self.variable(vr) {
+                Ok(v) => v.clone(),
+                Err((_, m)) => return self.fail(&format!("{F}: {m}")),
+            };
+            let Access::Input { set, .. } = v.access else {
+                return self.fail(&format!(
+                    "{F}: vr {vr} ({}) is not an input (allowed: the inputs Fn, Ft, a)",
+                    v.name
+                ));
+            };
+            if order != 1 {
+                return self.fail(&format!(
+                    "{F}: order = {order} for {} (allowed: 1; the inputs are interpolated linearly)",
+                    v.name
+                ));
+            }
+            if !value.is_finite() {
+                return self.fail(&format!("{F}: d{}/dt = {value} (allowed: a finite value)", v.name));
+            }
+            set(&mut derivatives, value);
+        }
+        self.input_derivatives = derivatives;
+        status::OK
+    }
+
+    /// fmi2GetRealOutputDerivatives: first derivatives of Real outputs at the current time.
+    pub fn get_output_derivatives(&mut self, vrs: &[u32], orders: &[i32], out: &mut [f64]) -> i32 {
+        const F: &str = "fmi2GetRealOutputDerivatives";
+        for (&vr, &order) in vrs.iter().zip(orders) {
+            match self.variable(vr) {
+                Ok(v) if v.causality() == Causality::Output && v.var_type() == VarType::Real => {
+                    if order != 1 {
+                        let name = v.name.clone();
+                        return self.fail(&format!(
+                            "{F}: order = {order} for {name} (allowed: 1 = maxOutputDerivativeOrder)"
+                        ));
+                    }
+                }
+                Ok(v) => {
+                    let name = v.name.clone();
+                    return self.fail(&format!("{F}: vr {vr} ({name}) is not a Real output"));
+                }
+                Err((_, m)) => return self.fail(&format!("{F}: {m}")),
+            }
+        }
+        match self.output_derivatives.clone() {
+            Some(tangent) => self.write_tangent(vrs, &tangent, out),
+            None => out.iter_mut().for_each(|x| *x = 0.0),
+        }
+        status::OK
     }
 
     fn variable_of(&self, e: &grinding_contact::Error) -> String {
@@ -489,12 +713,29 @@ impl Instance {
             // After a deserialised state: rebuild from the restored parameters.
             self.dirty = true;
         }
+        // The inputs interpolated to the end of the step, u + h du/dt (canInterpolateInputs).
+        let d = self.input_derivatives;
+        let interpolated = d != ZERO_LOADS;
+        let loads = Loads {
+            normal_force: self.loads.normal_force + h * d.normal_force,
+            tangential_force: self.loads.tangential_force + h * d.tangential_force,
+            set_depth: self.loads.set_depth + h * d.set_depth,
+        };
         let previous_dirty = self.dirty;
         self.dirty = true;
-        if let Err(e) = self.ensure_solved() {
+        if let Err(e) = self.ensure_solved_at(loads) {
             self.dirty = previous_dirty;
             return self.fail(&format!("fmi2DoStep at t = {t}: {e}"));
         }
+        // The outputs' time derivatives at the end of the step: J du/dt there.
+        self.output_derivatives = None;
+        if interpolated {
+            match self.tangent(loads, d) {
+                Ok(tangent) => self.output_derivatives = Some(tangent),
+                Err(e) => return self.fail(&format!("fmi2DoStep at t = {t}: the outputs' derivatives: {e}")),
+            }
+        }
+        self.input_derivatives = ZERO_LOADS;
         self.time = t + h;
         self.log(status::OK, category::EVENTS, &format!("step {t} -> {}", self.time));
         let converged = self.convergence_status("fmi2DoStep");
@@ -527,6 +768,9 @@ impl Instance {
         self.outputs = None;
         self.solved_for = None;
         self.dirty = true;
+        self.input_derivatives = ZERO_LOADS;
+        self.output_derivatives = None;
+        self.outside_envelope = false;
         self.log(status::OK, category::EVENTS, "reset");
         status::OK
     }
@@ -693,6 +937,13 @@ impl Instance {
                 stop_time_bits: self.stop_time.map(f64::to_bits),
                 outputs: self.outputs.clone(),
                 outputs_stale: self.dirty,
+                input_derivatives: Some(self.input_derivatives).filter(|d| *d != ZERO_LOADS),
+                output_derivatives: self.output_derivatives.clone(),
+                response_map: self
+                    .model
+                    .as_ref()
+                    .filter(|m| *m.parameters() == self.parameters)
+                    .and_then(|m| m.built_response_map().cloned()),
             },
             model: self.model.clone(),
         }
@@ -712,6 +963,10 @@ impl Instance {
         self.start_time = f64::from_bits(d.start_time_bits);
         self.stop_time = d.stop_time_bits.map(f64::from_bits);
         self.outputs = d.outputs.clone();
+        self.input_derivatives = d.input_derivatives.unwrap_or(ZERO_LOADS);
+        self.output_derivatives = d.output_derivatives.clone();
+        self.pending_map = d.response_map.clone().map(|map| (d.parameters.clone(), map));
+        self.outside_envelope = false;
         self.solved_for = None;
         self.dirty = d.outputs_stale || self.outputs.is_none();
         self.log(status::OK, category::EVENTS, &format!("FMU state restored at t = {}", self.time));

@@ -57,6 +57,15 @@ pub struct SnapshotData {
     pub outputs: Option<ContactOutputs>,
     /// Whether those outputs are stale (parameters or inputs changed in initialisation mode).
     pub outputs_stale: bool,
+    /// Input derivatives set for the next step (None: zero).
+    #[serde(default)]
+    pub input_derivatives: Option<Loads>,
+    /// The outputs' time derivatives at the current time (None: zero).
+    #[serde(default)]
+    pub output_derivatives: Option<ContactOutputs>,
+    /// The response map of the model (map mode), so that a restored state needs no new map.
+    #[serde(default)]
+    pub response_map: Option<grinding_contact::response::ResponseMap>,
 }
 
 /// 64-bit FNV-1a: every step is a bijection of the hash state, so any change of one byte
@@ -198,6 +207,9 @@ mod tests {
             stop_time_bits: Some(2.5f64.to_bits()),
             outputs: None,
             outputs_stale: true,
+            input_derivatives: None,
+            output_derivatives: None,
+            response_map: None,
         }
     }
 

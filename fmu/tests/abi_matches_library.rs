@@ -5,7 +5,7 @@
 use std::ffi::CString;
 
 use grinding_contact::model::ContactModel;
-use grinding_contact::parameters::{Loads, ModelParameters};
+use grinding_contact::parameters::{Loads, ModelParameters, ResponseMode};
 use model_description::{variables, Causality, Value};
 use GrindingContact::fmi2::*;
 
@@ -41,9 +41,10 @@ fn set_loads(c: fmi2Component, loads: &Loads) {
     assert_eq!(unsafe { fmi2SetReal(c, vrs.as_ptr(), 3, values.as_ptr()) }, OK);
 }
 
-/// Every output as the FMU returns it, and as the table maps the library outputs.
+/// Every output as the FMU returns it, and as the table maps the library's answer in the
+/// parameters' response mode (the default: the map).
 fn compare_outputs(c: fmi2Component, parameters: &ModelParameters, loads: &Loads, model: &mut ContactModel) {
-    let expected = model.solve(loads).expect("library solves");
+    let expected = model.respond(loads).expect("library solves").0;
     for v in variables().into_iter().filter(|v| v.causality() == Causality::Output) {
         let want = v.value(parameters, loads, Some(&expected)).expect("outputs exist");
         let r = [v.value_reference];
@@ -76,14 +77,25 @@ fn compare_outputs(c: fmi2Component, parameters: &ModelParameters, loads: &Loads
 }
 
 #[test]
-fn fmu_outputs_equal_the_library_solve_bit_for_bit() {
+fn fmu_outputs_equal_the_library_answer_from_the_map_bit_for_bit() {
+    outputs_equal_the_library_answer(ResponseMode::Map);
+}
+
+#[test]
+fn fmu_outputs_equal_the_library_exact_solve_bit_for_bit() {
+    outputs_equal_the_library_answer(ResponseMode::Exact);
+}
+
+fn outputs_equal_the_library_answer(mode: ResponseMode) {
     // Each side its own empty cache, so that each packs and factors the wheel (the FMU would
     // otherwise read what the library wrote).
-    let guard = RemovedOnDrop(std::env::temp_dir().join(format!("gc-abi-test-{}", std::process::id())));
+    let guard =
+        RemovedOnDrop(std::env::temp_dir().join(format!("gc-abi-test-{}-{mode:?}", std::process::id())));
     let _ = std::fs::remove_dir_all(&guard.0);
     let (library_cache, fmu_cache) = (guard.0.join("library"), guard.0.join("fmu"));
     let mut parameters = ModelParameters::default();
     parameters.ensemble.wheels = 1;
+    parameters.response.mode = mode;
     parameters.packing.cache = library_cache.to_string_lossy().into_owned();
     let mut model = ContactModel::build(&parameters).expect("library builds");
     let m10 = Loads::default();
@@ -97,6 +109,8 @@ fn fmu_outputs_equal_the_library_solve_bit_for_bit() {
     unsafe {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
         assert_eq!(fmi2SetInteger(c, n.as_ptr(), 1, [1].as_ptr()), OK);
+        let item = if mode == ResponseMode::Exact { 1 } else { 2 };
+        assert_eq!(fmi2SetInteger(c, [vr("responseMode")].as_ptr(), 1, [item].as_ptr()), OK);
         assert_eq!(fmi2SetString(c, [vr("packingCache")].as_ptr(), 1, [cache.as_ptr()].as_ptr()), OK);
         assert_eq!(fmi2EnterInitializationMode(c), OK);
         assert_eq!(fmi2ExitInitializationMode(c), OK);
@@ -108,13 +122,14 @@ fn fmu_outputs_equal_the_library_solve_bit_for_bit() {
     compare_outputs(c, &parameters, &m20, &mut model);
     // SAFETY: valid instance, freed once.
     unsafe { fmi2FreeInstance(c) };
-    // Both sides built (and stored) their wheel.
-    let built = |dir: &std::path::Path| {
-        std::fs::read_dir(dir).map_or(0, |d| {
-            d.flatten().filter(|e| e.path().extension().is_some_and(|x| x == "gcmodel")).count()
-        })
+    // Both sides built (and stored) their wheel and its response map.
+    let built = |dir: &std::path::Path, kind: &str| {
+        std::fs::read_dir(dir)
+            .map_or(0, |d| d.flatten().filter(|e| e.path().extension().is_some_and(|x| x == kind)).count())
     };
-    assert_eq!((built(&library_cache), built(&fmu_cache)), (1, 1));
+    assert_eq!((built(&library_cache, "gcmodel"), built(&fmu_cache, "gcmodel")), (1, 1));
+    let maps = usize::from(mode == ResponseMode::Map);
+    assert_eq!((built(&library_cache, "gcmap"), built(&fmu_cache, "gcmap")), (maps, maps));
 }
 
 /// A directory removed when dropped (also when an assertion fails).

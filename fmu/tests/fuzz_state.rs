@@ -64,6 +64,13 @@ fn seeds() -> Vec<Vec<u8>> {
             stop_time_bits: (k % 2 == 0).then(|| 10f64.to_bits()),
             outputs: (k > 1).then(|| outputs.clone()),
             outputs_stale: k == 1,
+            input_derivatives: (k == 2).then_some(Loads {
+                normal_force: 1.0,
+                tangential_force: 0.5,
+                set_depth: 0.0,
+            }),
+            output_derivatives: (k == 3).then(|| outputs.clone()),
+            response_map: None,
         };
         out.push(data.serialize().expect("serialises"));
     }

@@ -168,14 +168,14 @@ fn write_document(guid: Option<&str>, generation_date: Option<&str>) -> io::Resu
             attr("modelIdentifier", MODEL_IDENTIFIER),
             attr("needsExecutionTool", "false"),
             attr("canHandleVariableCommunicationStepSize", "true"),
-            attr("canInterpolateInputs", "false"),
-            attr("maxOutputDerivativeOrder", "0"),
+            attr("canInterpolateInputs", "true"),
+            attr("maxOutputDerivativeOrder", "1"),
             attr("canRunAsynchronuously", "false"),
             attr("canBeInstantiatedOnlyOncePerProcess", "false"),
             attr("canNotUseMemoryManagementFunctions", "true"),
             attr("canGetAndSetFMUstate", "true"),
             attr("canSerializeFMUstate", "true"),
-            attr("providesDirectionalDerivative", "false"),
+            attr("providesDirectionalDerivative", "true"),
         ],
     )?;
 

@@ -86,12 +86,10 @@ fn rule(f: &str, p: Phase) -> Option<(&'static [Status], &'static str)> {
             if p == StepComplete { (&[ERROR], "fixed parameter") } else { (&[OK], "") },
         ),
         "fmi2GetDirectionalDerivative" => {
-            (&[InitializationMode, StepComplete, Terminated, Error], (&[ERROR], "not provided"))
+            (&[InitializationMode, StepComplete, Terminated, Error], (&[OK], ""))
         }
-        "fmi2SetRealInputDerivatives" => {
-            (&[Instantiated, InitializationMode, StepComplete], (&[ERROR], "not supported"))
-        }
-        "fmi2GetRealOutputDerivatives" => (&[StepComplete, Terminated, Error], (&[ERROR], "not supported")),
+        "fmi2SetRealInputDerivatives" => (&[Instantiated, InitializationMode, StepComplete], (&[OK], "")),
+        "fmi2GetRealOutputDerivatives" => (&[StepComplete, Terminated, Error], (&[OK], "")),
         "fmi2DoStep" => (&[StepComplete], (&[OK, WARNING], "fmi2DoStep")),
         // Only while an asynchronous step runs, which never happens.
         "fmi2CancelStep" => (&[], (&[ERROR], "")),
