@@ -19,6 +19,8 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from grinding_contact.driver import Log, Model
+
 OSP = "{http://opensimulationplatform.com/MSMI/OSPSystemStructure}"
 TYPES = ("Real", "Integer", "Boolean", "String")
 
@@ -116,14 +118,12 @@ def read_structure(path):
 
 
 def model_variables(fmu):
-    """name -> Variable of an FMU's modelDescription.xml."""
-    from fmpy import read_model_description
-
-    variables = {}
-    for v in read_model_description(str(fmu)).modelVariables:
-        variables[v.name] = Variable(v.name, v.valueReference, v.type if v.type in TYPES else "Integer",
-                                     v.causality, v.unit or (v.declaredType.unit if v.declaredType else None) or "")
-    return variables
+    """name -> Variable of an FMU's modelDescription.xml (an Enumeration connects as an
+    Integer)."""
+    model = Model(fmu)
+    return {name: Variable(name, v.valueReference, v.type if v.type in TYPES else "Integer", v.causality,
+                           model.unit(name))
+            for name, v in model.variables.items()}
 
 
 def check_structure(structure):
@@ -272,36 +272,20 @@ def run_libcosim(structure, stop_time, extra=(), log_level="error"):
 def run_fmpy(structure, stop_time, extra=()):
     """Run the same structure with an fmpy master loop of FMU2Slave instances, stepping as
     libcosim's fixed-step algorithm does."""
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
-
     variables = check_structure(structure)
     names = recorded(structure, variables, extra)
     log = []
-
-    def logger(environment, instance, status, category, message):
-        log.append((instance.decode(), status, message.decode()))
-
-    callbacks = fmi2CallbackFunctions()
-    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-    slaves = {}
+    host_log = Log(lambda instance, status, category, message: log.append((instance, status, message)))
+    models, slaves = {}, {}
     for sim in structure.simulators.values():
-        description = read_model_description(str(sim.source))
-        slave = FMU2Slave(guid=description.guid, unzipDirectory=extract(str(sim.source)),
-                          modelIdentifier=description.coSimulation.modelIdentifier, instanceName=sim.name)
-        slave.instantiate(callbacks=callbacks)
-        slaves[sim.name] = slave
+        models[sim.name] = Model(sim.source)
+        slaves[sim.name] = models[sim.name].new(sim.name, log=host_log)
 
     def get(sim, var):
-        v = variables[sim][var]
-        getter = {"Real": slaves[sim].getReal, "Integer": slaves[sim].getInteger, "Boolean": slaves[sim].getBoolean}[v.type]
-        return getter([v.value_reference])[0]
+        return models[sim].get(slaves[sim], [var])[var]
 
     def put(sim, var, value):
-        v = variables[sim][var]
-        setter = {"Real": slaves[sim].setReal, "Integer": slaves[sim].setInteger, "Boolean": slaves[sim].setBoolean,
-                  "String": slaves[sim].setString}[v.type]
-        setter([v.value_reference], [value])
+        models[sim].set(slaves[sim], {var: value})
 
     def transfer():
         outputs = [(c, get(*c.source)) for c in structure.connections]
@@ -370,12 +354,10 @@ def parameter(structure, variables, simulator, name):
     sim = structure.simulators[simulator]
     if name in sim.initial_values:
         return sim.initial_values[name][1]
-    from fmpy import read_model_description
-
-    for v in read_model_description(str(sim.source)).modelVariables:
-        if v.name == name:
-            return float(v.start) if v.type == "Real" else int(v.start)
-    raise StructureError(f"{simulator}.{name}: no such variable")
+    v = Model(sim.source).variables.get(name)
+    if v is None:
+        raise StructureError(f"{simulator}.{name}: no such variable")
+    return float(v.start) if v.type == "Real" else int(v.start)
 
 
 def program_duration(structure, variables):

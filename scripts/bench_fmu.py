@@ -24,10 +24,9 @@ import sys
 import tempfile
 import time
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests" / "fmpy"))
-from validate_fmu import FMU_DEFAULT, case_values  # noqa: E402
-from conftest import Model  # noqa: E402  (the fmpy tests' helpers: instantiate, set values)
+from grinding_contact.driver import Model
+from grinding_contact.paths import FMU_DEFAULT
+from grinding_contact.validation import case_values
 
 
 def summary(seconds):

@@ -20,8 +20,9 @@ PARAMETERS = {"nWheels": 1, "b_s": 1.4e-3, "h_s": 1.4e-3, "d_s": 0.1}
 
 def simulate(path):
     import numpy as np
-    from fmpy import extract, read_model_description, simulate_fmu
-    from fmpy.fmi2 import FMU2Slave
+    from fmpy import simulate_fmu
+
+    from grinding_contact.driver import Model
 
     loads = np.array([(0, 9.3e3, 5115, 10e-6), (1, 9.3e3, 5115, 10e-6), (1, 16.4e3, 8200, 20e-6), (3, 16.4e3, 8200, 20e-6)],
                      dtype=[("time", float), ("Fn", float), ("Ft", float), ("a", float)])
@@ -29,23 +30,16 @@ def simulate(path):
                           output=["lc", "deltaMax", "Nc", "converged"])
     print("simulate_fmu:", [(float(r["time"]), float(r["lc"])) for r in result], flush=True)
 
-    md = read_model_description(path)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="memcheck")
-    slave.instantiate()
-    slave.setupExperiment(startTime=0)
-    slave.setReal([vr["b_s"], vr["h_s"], vr["d_s"]], [1.4e-3, 1.4e-3, 0.1])
-    slave.setInteger([vr["nWheels"]], [1])
-    slave.enterInitializationMode()
-    slave.exitInitializationMode()
+    model = Model(path)
+    slave = model.new("memcheck")
+    model.initialise(slave, PARAMETERS)
     slave.doStep(0, 1)
     state = slave.getFMUstate()
     data = slave.serializeFMUstate(state)
     restored = slave.deSerializeFMUstate(data)
     slave.setFMUstate(restored)
     slave.doStep(1, 1)
-    print("state round trip: lc =", slave.getReal([vr["lc"]])[0], f"({len(data)} bytes)", flush=True)
+    print("state round trip: lc =", model.get(slave, ["lc"])["lc"], f"({len(data)} bytes)", flush=True)
     slave.freeFMUstate(restored)
     slave.freeFMUstate(state)
     slave.terminate()

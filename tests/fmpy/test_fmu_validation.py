@@ -8,7 +8,6 @@ the shortest text that reads back to the same double, and Python's float() reads
 
 import decimal
 import functools
-import importlib.util
 import json
 import os
 import subprocess
@@ -17,10 +16,7 @@ import sys
 import pytest
 
 from conftest import ROOT
-
-spec = importlib.util.spec_from_file_location("validate_fmu", ROOT / "scripts" / "validate_fmu.py")
-validate_fmu = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(validate_fmu)
+from grinding_contact import validation as validate_fmu
 
 WHEELS = 1
 
@@ -143,21 +139,19 @@ def test_grindcontact_reads_the_written_fmu_outputs_back_bit_for_bit(group_m, tm
 
 
 LATE_LOGGER_CHILD = """
-import gc, importlib.util, sys
-from fmpy import extract, read_model_description
+import gc, sys
+from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
+from grinding_contact.driver import simulate_logged
 
-fmu, script, fixed = sys.argv[1], sys.argv[2], sys.argv[3] == "fixed"
-spec = importlib.util.spec_from_file_location("validate_fmu", script)
-validate_fmu = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(validate_fmu)
+fmu, fixed = sys.argv[1], sys.argv[2] == "fixed"
 heard = []
 logger = lambda component, name, status, category, message: heard.append(message)
 arguments = dict(stop_time=1.0, output_interval=1.0, start_values={"nWheels": 1, "h_s": 0.003, "b_s": 0.0015})
 if fixed:
-    validate_fmu.simulate_logged(fmu, logger, **arguments)
+    simulate_logged(fmu, logger, **arguments)
 else:
-    validate_fmu.simulate_fmu(fmu, logger=logger, **arguments)
+    simulate_fmu(fmu, logger=logger, **arguments)
 del logger
 gc.collect()
 during = len(heard)
@@ -179,13 +173,14 @@ print("messages to the finished simulation's logger:", len(heard) - during, flus
 def test_a_logged_simulation_leaves_fmpys_logging_proxy_on_a_live_logger(model, tmp_path):
     """fmpy keeps one process-wide pointer to the logger of the last simulate_fmu(logger=...),
     freed when the call returns: the next instance that logs through fmpy's default callbacks
-    called freed memory (the segfault of tests/fmpy in one process). scripts/validate_fmu.py's
-    simulate_logged points it back at fmpy's own printLogMessage. Without it ("unfixed") the
-    child crashes or its message reaches the finished simulation's logger."""
+    called freed memory (the segfault of tests/fmpy in one process). The driver's
+    simulate_logged (grinding_contact.driver; the validation run calls it) points it back at
+    fmpy's own printLogMessage. Without it ("unfixed") the child crashes or its message
+    reaches the finished simulation's logger."""
     script = tmp_path / "late_logger.py"
     script.write_text(LATE_LOGGER_CHILD)
-    run = subprocess.run([sys.executable, str(script), str(model.path), str(ROOT / "scripts" / "validate_fmu.py"),
-                          "fixed"], capture_output=True, text=True, timeout=600)
+    run = subprocess.run([sys.executable, str(script), str(model.path), "fixed"], capture_output=True, text=True,
+                         timeout=600)
     assert run.returncode == 0, run.stdout + run.stderr
     assert "messages to the finished simulation's logger: 0" in run.stdout, run.stdout
     # fmpy's printLogMessage printed the error: the proxy called a live logger.

@@ -48,11 +48,8 @@ def force_model(value):
 
 
 def machine_log():
-    """A Log for the machine FMU: pythonfmu passes no category, so only the message is kept."""
-    log = Log()
-    log._log = lambda environment, instance, status, category, message: log.records.append((status, "", message.decode()))
-    log.callbacks.logger = type(log.callbacks.logger)(log._log)
-    return log
+    """A Log for the machine FMU (pythonfmu passes no category: the driver's Log keeps "")."""
+    return Log()
 
 
 def structure_with(system, tmp_path, old, new):
