@@ -11,7 +11,6 @@ the grouping, the cluster or the shorthand.
 """
 
 import csv
-import importlib.util
 import os
 import pathlib
 import signal
@@ -19,11 +18,11 @@ import socket
 import subprocess
 import sys
 import time
-from importlib.machinery import SourceFileLoader
 
 import pytest
 
 from conftest import FMU_PATH, ROOT
+from grinding_contact.sweep import study as sweep_study
 
 SWEEP = ROOT / "scripts" / "sweep"
 DASK = pathlib.Path(sys.executable).parent / "dask"
@@ -280,14 +279,6 @@ def test_an_interrupted_sweep_resumes_without_running_its_finished_points_again(
         assert by_key[r["key"]] == r
 
 
-def load_sweep_module():
-    loader = SourceFileLoader("sweep_script", str(SWEEP))
-    spec = importlib.util.spec_from_loader("sweep_script", loader)
-    module = importlib.util.module_from_spec(spec)
-    loader.exec_module(module)
-    return module
-
-
 BAD_STUDIES = [
     # (study text, words the refusal must contain)
     ("[grid]\nFnn = 9.3e3\n", ["'Fnn'", "did you mean Fn"]),
@@ -307,11 +298,10 @@ BAD_STUDIES = [
 
 @pytest.mark.parametrize("text,words", BAD_STUDIES, ids=[w[0] for _, w in BAD_STUDIES])
 def test_a_bad_study_is_refused_naming_the_variable_and_what_is_allowed(text, words, tmp_path):
-    sweep = load_sweep_module()
     path = tmp_path / "bad.toml"
     path.write_text(text)
-    with pytest.raises(sweep.StudyError) as refusal:
-        sweep.load_study(path, FMU_PATH)
+    with pytest.raises(sweep_study.StudyError) as refusal:
+        sweep_study.load_study(path, FMU_PATH)
     for w in words:
         assert w in str(refusal.value), str(refusal.value)
 
@@ -319,16 +309,16 @@ def test_a_bad_study_is_refused_naming_the_variable_and_what_is_allowed(text, wo
 def test_the_declared_ranges_come_from_the_fmu(model, tmp_path):
     """The refusal quotes the model description's own bounds (no copied list): a value just
     inside them is taken, one just outside refused."""
-    sweep = load_sweep_module()
     nu = model.variables["nu_s"]
     upper = float(nu.max)
     path = tmp_path / "edge.csv"
     path.write_text(f"nu_s,Fn\n{upper},1e3\n")
-    _, points = sweep.load_study(path, FMU_PATH)
+    _, points = sweep_study.load_study(path, FMU_PATH)
     assert points[0]["values"] == {"nu_s": upper, "Fn": 1e3}
     path.write_text(f"nu_s,Fn\n{upper * 1.01},1e3\n")
-    with pytest.raises(sweep.StudyError, match=rf"edge.csv row 2: nu_s = {upper * 1.01!r} is out of the FMU's declared range"):
-        sweep.load_study(path, FMU_PATH)
+    with pytest.raises(sweep_study.StudyError,
+                       match=rf"edge.csv row 2: nu_s = {upper * 1.01!r} is out of the FMU's declared range"):
+        sweep_study.load_study(path, FMU_PATH)
 
 
 def test_the_command_refuses_a_bad_study_before_starting_a_cluster(tmp_path):
