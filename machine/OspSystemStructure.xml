@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- A surface grinder (machine) with GrindingContact (contact) in the loop: a coupled grinding
-     pass (README "In a machine-tool simulation", docs/MACHINE.md). The FMU files are looked
+     pass (docs/COUPLING.md, docs/MACHINE.md). The FMU files are looked
      up beside this file (scripts/example-machine lays them out). To use your own machine
      FMU: change the source of "machine" and the variable names of its four connections. -->
 <OspSystemStructure xmlns="http://opensimulationplatform.com/MSMI/OSPSystemStructure" version="0.1">

@@ -4,7 +4,7 @@ then one step to the loads of A46I8V-M-20, give fmpy's outputs to the last digit
 runs in a child process (tests/fmpy/masters.py).
 
 libcosim does not support FMI 2.0 Enumerations: it warns once per Enumeration parameter and
-leaves it at its start value, the default the README documents for OSP users. Any other
+leaves it at its start value, the default docs/HOSTS.md documents for OSP users. Any other
 warning fails the test, and so does any warning or error in Ecos's log.
 """
 

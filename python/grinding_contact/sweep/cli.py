@@ -32,7 +32,7 @@ Where it runs: by default a LocalCluster with one single-threaded worker per cor
 = 1 in each, so the workers do not compete for the cores); with --scheduler an existing Dask
 cluster. The FMU reaches the workers by upload (distributed's UploadFile worker plugin, as
 Client.upload_file uses it), not by a shared path.
-README.md, section "Parameter studies", says more.
+docs/SWEEP.md says more.
 """
 
 import argparse
