@@ -1,7 +1,7 @@
 //! Study of the open readings on the A46I8V cases (docs/MODEL.md, docs/VALIDATION.md):
 //! l_c per case and mean |error| for the adopted model and its alternatives.
 //! cargo run --release --example readings [wheels]
-use grinding_contact::contact::equilibrium::{self, RigidWheel};
+use grinding_contact::contact::{self, RigidWheel};
 use grinding_contact::parameters::{CuttingArcReading, FractureAmplitudeRule};
 use grinding_contact::pipeline::WheelModel;
 use grinding_contact::validation;
@@ -28,7 +28,7 @@ fn main() {
                 let mut w = WheelModel::build(&p, seed).unwrap();
                 let base = w.solve(&p, &loads).unwrap().equilibrium;
                 let s = w.contact_settings(&p, &loads).unwrap();
-                let rigid = equilibrium::solve(&w.candidates, &mut RigidWheel, &s).unwrap();
+                let rigid = contact::solve(&w.candidates, &mut RigidWheel, &s).unwrap();
                 let mut face = p.clone();
                 face.contact.cutting_arc = CuttingArcReading::DeepestTip;
                 let face = w.solve(&face, &loads).unwrap().equilibrium;

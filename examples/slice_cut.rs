@@ -6,7 +6,7 @@
 //!
 //! cargo run --release --example slice_cut -- FIRST_SEED LAST_SEED [WHEEL]
 //! Half-lengths in mm from SLICE_CUT_HALF_LENGTHS (default "10,12,16,20").
-use grinding_contact::contact::equilibrium::GritColumn;
+use grinding_contact::contact::GritColumn;
 use grinding_contact::pipeline::{DressedWheel, PackedWheel, WheelModel, WheelResult};
 use grinding_contact::validation;
 use rayon::prelude::*;

@@ -10,7 +10,7 @@
 //! two probes of the wheel's compliance beside them: the same wheels rigid (`wheel: "rigid"`)
 //! and built with E_s / 4 (`wheel: "soft4"`). STUDY_WHOLE_CHORD=1 models the whole chord (no
 //! probes) instead of the default 40 mm slice.
-use grinding_contact::contact::equilibrium::{self, RigidWheel};
+use grinding_contact::contact::{self, RigidWheel};
 use grinding_contact::parameters::{
     CuttingArcReading, FractureAmplitudeRule, PeakDepthReading, ShawFactorReading,
 };
@@ -146,7 +146,7 @@ fn main() {
                                     if probes {
                                         // The same wheel rigid: Eq. 15-17 on the unloaded peaks.
                                         let rigid = w.contact_settings(&q, &loads).and_then(|s| {
-                                            let state = equilibrium::solve(&w.candidates, &mut RigidWheel, &s)?;
+                                            let state = contact::solve(&w.candidates, &mut RigidWheel, &s)?;
                                             let n_c = state.contacts.len() as f64;
                                             Ok(grinding_contact::pipeline::WheelResult {
                                                 force_mean: state.contacts.iter().map(|c| c.force).sum::<f64>() / n_c.max(1.0),

@@ -22,9 +22,10 @@ pub fn shaw_force(
 
 /// A single-grit contact law: everything the contact iteration, the explicit solver's
 /// contact load and the overload warning ask of a grit. The contact settings carry the law of
-/// their load case ([`crate::contact::equilibrium::ContactSettings::law`]); another law is
-/// another implementation of this trait there (docs/ARCHITECTURE.md).
-pub trait GritLaw {
+/// their load case ([`crate::contact::ContactSettings::law`], generic over it); another law is
+/// another implementation of this trait there (docs/ARCHITECTURE.md). A law is plain data,
+/// shared by the explicit solver's threads.
+pub trait GritLaw: Send + Sync {
     /// Normal reaction of a tip of radius rho_s = `sharpness` that penetrates delta [N];
     /// zero for delta <= 0 and non-decreasing in delta.
     fn force(&self, delta: f64, sharpness: f64) -> f64;

@@ -6,8 +6,11 @@
 
 use nalgebra::Vector3;
 
-use super::equilibrium::{Candidate, ContactArc, ContactSettings, Peaks};
+use super::arc::ContactArc;
 use super::law::GritLaw;
+use super::peaks::Peaks;
+use super::settings::ContactSettings;
+use super::state::Candidate;
 use crate::body::{add_offset_force, offset_displacement, DOFS_PER_ELEMENT};
 use crate::solvers::ExternalLoad;
 
@@ -24,11 +27,12 @@ pub(crate) struct LoadedGrit {
     pub mass: f64,
 }
 
-/// The workpiece block and the grit reactions, for [`crate::solvers::ExplicitSolver`].
-pub(crate) struct WorkpieceLoad<'a> {
+/// The workpiece block and the grit reactions of the law `L`, for
+/// [`crate::solvers::ExplicitSolver`].
+pub(crate) struct WorkpieceLoad<'a, L> {
     grits: &'a [LoadedGrit],
     candidates: &'a [Candidate],
-    settings: ContactSettings,
+    settings: &'a ContactSettings<L>,
     centrifugal: &'a [f64],
     damping: f64,
     mass: f64,
@@ -44,14 +48,14 @@ pub(crate) struct WorkpieceLoad<'a> {
     penetrations: Vec<f64>,
 }
 
-impl<'a> WorkpieceLoad<'a> {
+impl<'a, L: GritLaw> WorkpieceLoad<'a, L> {
     /// A block of mass `mass` almost touching the deepest peak of the displacement
     /// `initial`; the force reaches its value after `ramp_time`.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         grits: &'a [LoadedGrit],
         candidates: &'a [Candidate],
-        settings: ContactSettings,
+        settings: &'a ContactSettings<L>,
         centrifugal: &'a [f64],
         damping: f64,
         mass: f64,
@@ -99,14 +103,14 @@ impl<'a> WorkpieceLoad<'a> {
     }
 }
 
-impl ExternalLoad for WorkpieceLoad<'_> {
+impl<L: GritLaw> ExternalLoad for WorkpieceLoad<'_, L> {
     fn forces(&mut self, displacement: &[f64], velocity: &[f64], dt: f64, out: &mut [f64]) {
         out.copy_from_slice(self.centrifugal);
         self.time += dt;
         self.update_peaks(displacement);
         let s = self.settings;
-        let law = s.law;
-        let carried = match ContactArc::new(self.candidates, &self.peaks, &s) {
+        let law = &s.law;
+        let carried = match ContactArc::new(self.candidates, &self.peaks, s) {
             Ok(arc) => arc.evaluate(self.face, &mut self.forces, &mut self.penetrations),
             Err(_) => {
                 self.forces.fill(0.0);
@@ -141,7 +145,7 @@ impl ExternalLoad for WorkpieceLoad<'_> {
     }
 
     fn settled(&self) -> bool {
-        let s = &self.settings;
+        let s = self.settings;
         self.time >= self.ramp_time
             && (self.carried - s.normal_force).abs() <= s.tolerance * s.normal_force
             && self.velocity.abs() * self.ramp_time <= s.tolerance * 1e-6

@@ -44,7 +44,7 @@ use crate::cache::{
     begin_entry, fnv1a64, open_entry, read_entry, remove_stale_temporaries, seal_entry, write_atomically,
     Fnv1a128,
 };
-use crate::contact::equilibrium::GritColumn;
+use crate::contact::GritColumn;
 use crate::dressing::Grit;
 use crate::solvers::{FactorStatistics, Ordering};
 

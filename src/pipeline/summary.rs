@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use crate::contact::equilibrium::Equilibrium;
+use crate::contact::Equilibrium;
 
 /// Number of points of the contact-pressure profile along z.
 pub const PRESSURE_PROFILE_POINTS: usize = 20;

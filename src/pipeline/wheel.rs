@@ -11,32 +11,24 @@ use super::model_cache;
 use super::summary::{summarise, WheelResult};
 use crate::body::{add_offset_force, offset_displacement, Body, DOFS_PER_ELEMENT};
 use crate::cache::CacheLocation;
-use crate::contact::equilibrium::{
-    self, Balance, Candidate, Compliance, ContactArc, ContactSettings, Equilibrium, GritColumn,
+use crate::contact::workpiece::LoadedGrit;
+use crate::contact::{
+    Candidate, ContactSettings, ContactSolver, Equilibrium, ExplicitContact, GritColumn, KnownColumns,
+    ShawLaw, StaticContact,
 };
-use crate::contact::law;
-use crate::contact::workpiece::{LoadedGrit, WorkpieceLoad};
 use crate::dressing::{self, DressingOutcome};
 use crate::error::{Error, Result};
 use crate::geometry::{Slice, WINDOW_GUARD, WINDOW_HALF_LENGTH};
 use crate::parameters::field::NORMAL_FORCE;
 use crate::parameters::{Loads, ModelParameters};
 use crate::process::{self, LoadCase};
-use crate::solvers::{ExplicitOutcome, ExplicitSettings, ExplicitSolver, StaticSolver};
+use crate::solvers::{ExplicitOutcome, ExplicitSettings, StaticSolver};
 use crate::wheel::properties::WheelProperties;
 
 /// Relative load step of the central secant that gives the contact stiffness [-]. Wide
 /// enough to span the force a grit entering the cutting band takes at once (there the local
 /// stiffness is unbounded), so that the figure is the contact's, not one grit's.
 const STIFFNESS_STEP: f64 = 0.1;
-
-/// Explicit solver: time steps of the force ramp (paper Section 3.4: the force is ramped for
-/// dynamic stability) [-].
-const EXPLICIT_RAMP_STEPS: f64 = 2000.0;
-
-/// Explicit solver: mass of the workpiece block in mean surface-grit masses. The block's mass
-/// does not change the balanced state; this one keeps its period near the grits' [-].
-const EXPLICIT_BLOCK_MASS_IN_GRITS: f64 = 100.0;
 
 /// Where a build takes its factorisation's products from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -258,7 +250,7 @@ impl WheelModel {
         Ok(ContactSettings {
             normal_force: case.loads.normal_force * self.slice.width,
             force_ratio: case.force_ratio,
-            law: law::ShawLaw::new(yield_stress, case.force_ratio, c.shaw_factor),
+            law: ShawLaw::new(yield_stress, case.force_ratio, c.shaw_factor),
             effective_depth: a_e,
             max_uncut_chip_thickness: chip,
             cutting_arc: c.cutting_arc,
@@ -322,16 +314,13 @@ impl WheelModel {
     ) -> Result<(WheelResult, ExplicitOutcome)> {
         let settings = self.settings_for(parameters, case)?;
         let solver_parameters = &parameters.solver;
-        let mut explicit = ExplicitSolver::new(
-            &self.body,
-            ExplicitSettings {
-                time_step_fraction: solver_parameters.time_step_fraction,
-                damping_ratio: solver_parameters.damping_ratio,
-                max_steps: solver_parameters.max_steps,
-                tolerance: solver_parameters.tolerance,
-                ..ExplicitSettings::default()
-            },
-        )?;
+        let time_stepping = ExplicitSettings {
+            time_step_fraction: solver_parameters.time_step_fraction,
+            damping_ratio: solver_parameters.damping_ratio,
+            max_steps: solver_parameters.max_steps,
+            tolerance: solver_parameters.tolerance,
+            ..ExplicitSettings::default()
+        };
         let grits: Vec<LoadedGrit> = self
             .window
             .iter()
@@ -345,41 +334,16 @@ impl WheelModel {
                 }
             })
             .collect();
-        let grit_mass = grits.iter().map(|g| g.mass).sum::<f64>() / grits.len().max(1) as f64;
-        let ramp = EXPLICIT_RAMP_STEPS * explicit.stable_time_step();
-        let mut load = WorkpieceLoad::new(
+        let (state, outcome) = ExplicitContact::new(
+            &self.body,
             &grits,
             &self.candidates,
-            settings,
             &self.centrifugal,
-            parameters.contact.damping,
-            EXPLICIT_BLOCK_MASS_IN_GRITS * grit_mass,
-            ramp,
             &self.spin,
-        );
-        let outcome = explicit.run(&mut load, Some(&self.spin))?;
-        let (forces, penetrations, peaks) = load.reactions();
-        let relative: Vec<f64> = outcome.displacement.iter().zip(&self.spin).map(|(u, s)| u - s).collect();
-        let displacement: Vec<Vector3<f64>> =
-            grits.iter().map(|g| offset_displacement(&relative, g.element, &g.offset)).collect();
-        let deepest = ContactArc::new(&self.candidates, peaks, &settings)?.deepest_level();
-        let residual = outcome
-            .residual
-            .max((load.carried - settings.normal_force).abs() / settings.normal_force.max(f64::MIN_POSITIVE));
-        let cutting_arc: Vec<bool> = peaks.z.iter().map(|&z| z > 0.0).collect();
-        let balance = Balance {
-            face: load.face,
-            peak_penetration: deepest - load.face,
-            z: &peaks.z,
-            forces,
-            penetrations,
-            cutting_arc: &cutting_arc,
-            displacement,
-            residual,
-            iterations: outcome.steps as usize,
-            converged: outcome.converged,
-        };
-        let state = Equilibrium::report(balance, &self.candidates, &settings.law);
+            time_stepping,
+            parameters.contact.damping,
+        )?
+        .balance(&settings)?;
         let stiffness = self.solve_case(parameters, case)?.contact_stiffness;
         Ok((summarise(state, stiffness, self.slice.width), outcome))
     }
@@ -414,10 +378,11 @@ impl WheelModel {
     /// The balanced state for `settings`, the iteration starting from the grit forces
     /// `start` (none: from no force).
     fn equilibrium(&mut self, settings: &ContactSettings, start: Option<&[f64]>) -> Result<Equilibrium> {
-        let mut compliance = WindowCompliance { columns: &self.columns };
+        let mut compliance = KnownColumns { columns: &self.columns };
+        let mut solver = StaticContact::new(&self.candidates, &mut compliance);
         let state = match start {
-            Some(forces) => equilibrium::solve_from(&self.candidates, &mut compliance, settings, forces)?,
-            None => equilibrium::solve(&self.candidates, &mut compliance, settings)?,
+            Some(forces) => solver.balance_from(settings, forces)?,
+            None => solver.balance(settings)?.0,
         };
         let guard = WINDOW_HALF_LENGTH - WINDOW_GUARD;
         if let Some(c) = state.contacts.iter().find(|c| c.z.abs() > guard) {
@@ -487,19 +452,4 @@ fn window_columns(solver: &StaticSolver, window: &[&dressing::Grit]) -> Result<V
             .collect()
     };
     Ok((0..window.len()).map(|j| GritColumn { normal: response(j, 1), tangential: response(j, 2) }).collect())
-}
-
-/// The wheel's compliance at the window peaks: every column is known from the build.
-struct WindowCompliance<'a> {
-    columns: &'a [GritColumn],
-}
-
-impl Compliance for WindowCompliance<'_> {
-    fn ensure_columns(&mut self, _candidates: &[usize]) -> Result<()> {
-        Ok(())
-    }
-
-    fn column(&self, candidate: usize) -> Option<&GritColumn> {
-        self.columns.get(candidate)
-    }
 }
