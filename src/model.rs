@@ -231,7 +231,7 @@ impl ContactModel {
     /// Uses `map` (a map of this model, e.g. from a serialised FMU state) as the model's
     /// response map; refused if it was built over another envelope.
     pub fn set_response_map(&mut self, map: ResponseMap) -> Result<()> {
-        if map.envelope != self.resolved.response {
+        if map.requested != self.resolved.response {
             return Err(Error::Usage(
                 "the response map was built over another envelope than the model's".into(),
             ));

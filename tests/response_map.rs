@@ -147,3 +147,24 @@ fn a_map_read_from_the_cache_or_built_by_one_thread_is_the_same_map() {
     assert_eq!(first.respond(&l).expect("map").0, third.respond(&l).expect("map").0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_envelope_beyond_the_window_is_narrowed_in_force() {
+    // At 60 N/mm and a_e = 25 um the contact reaches past the 16 mm window of grits.
+    let mut p = ModelParameters::default();
+    p.ensemble.wheels = 2;
+    p.response.normal_force_max = 60e3;
+    let mut m = ContactModel::build(&p).expect("builds");
+    let map = m.response_map().expect("builds, narrowed").clone();
+    let why = map.narrowed.as_deref().expect("narrowed");
+    assert!(why.contains("F_n' narrowed to at most") && why.contains("|z| <"), "{why}");
+    assert!(
+        map.envelope.normal_force_max < 60e3 && map.envelope.normal_force_max > p.response.normal_force_min
+    );
+    assert_eq!(map.requested, p.resolved().expect("resolves").response);
+    let beyond = loads(0.5 * (map.envelope.normal_force_max + 60e3), 30e-6);
+    assert!(matches!(
+        m.respond(&loads(beyond.normal_force, 10e-6)),
+        Ok((_, Source::OutsideEnvelope(_))) | Err(_)
+    ));
+}

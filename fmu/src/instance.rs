@@ -439,6 +439,13 @@ impl Instance {
                         if from_state { " (from the restored state)" } else { "" }
                     ),
                 );
+                if let Some(why) = &map.narrowed {
+                    self.log(
+                        status::WARNING,
+                        category::WARNING,
+                        &format!("the response map's envelope was narrowed ({why}); loads beyond it are solved exactly"),
+                    );
+                }
             }
             self.failed_build = None;
             self.model = Some(model);

@@ -87,8 +87,12 @@ pub enum Source {
 /// The smooth response of an ensemble over an envelope of loads.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ResponseMap {
-    /// The envelope it was built over.
+    /// The envelope asked for (`ModelParameters::response`).
+    pub requested: ResponseParameters,
+    /// The envelope it was built over: the one asked for, or with a smaller largest F_n'.
     pub envelope: ResponseParameters,
+    /// Why the envelope was narrowed, if it was.
+    pub narrowed: Option<String>,
     axes: [Axis; 3],
     surfaces: Vec<Fitted>,
     /// Whether a grit went beyond its tip at each design point (axis 3 fastest).
@@ -106,31 +110,42 @@ impl ResponseMap {
     /// every design load (in parallel; the map does not depend on the number of threads),
     /// the ensemble outputs per load, the surfaces fitted to them.
     pub(crate) fn build(parameters: &ModelParameters, wheels: &[WheelModel]) -> Result<Self> {
-        let envelope = parameters.response.clone();
-        let axes = axes(&envelope);
-        let points: Vec<[f64; 3]> = (0..axes[0].nodes)
-            .flat_map(|i| {
-                let axes = &axes;
-                (0..axes[1].nodes).flat_map(move |j| {
-                    (0..axes[2].nodes).map(move |k| [axes[0].node(i), axes[1].node(j), axes[2].node(k)])
-                })
-            })
-            .collect();
-        let cases: Vec<LoadCase> =
-            points.iter().map(|x| design_case(&parameters.process, &envelope, *x)).collect::<Result<_>>()?;
+        let requested = parameters.response.clone();
+        let mut envelope = requested.clone();
+        let mut narrowed = None;
+        // A design load beyond what the model solves (contacts past the window at the largest
+        // forces) narrows the envelope's F_n' to the largest node below it, once or twice;
+        // a failure at the two smallest forces is the build's error.
+        let (axes, cases, results) = loop {
+            let axes = axes(&envelope);
+            let cases = design(&parameters.process, &envelope, &axes)?;
+            let n = wheels.len();
+            let results: Vec<Result<WheelResult>> = (0..cases.len() * n)
+                .into_par_iter()
+                .map(|i| wheels[i % n].balance(parameters, &cases[i / n]))
+                .collect();
+            let Some(first) = results.iter().position(|r| r.is_err()) else {
+                break (axes, cases, results.into_iter().collect::<Result<Vec<_>>>()?);
+            };
+            let case = &cases[first / n];
+            let per_force = axes[1].nodes * axes[2].nodes;
+            let node = first / n / per_force;
+            let why = format!(
+                "at F_n' = {} N/m, mu = {}, a_e = {} m, {}",
+                case.loads.normal_force,
+                case.force_ratio,
+                case.effective_depth,
+                results[first].as_ref().err().map(|e| e.to_string()).unwrap_or_default()
+            );
+            if node < 2 || narrowed.is_some() {
+                return Err(Error::Usage(format!(
+                    "the response map's envelope reaches loads the model cannot solve: {why}; narrow the envelope (response.normal_force_max, response.effective_depth_max: FMU mapFnMax, mapAeMax)"
+                )));
+            }
+            envelope.normal_force_max = cases[(node - 1) * per_force].loads.normal_force;
+            narrowed = Some(format!("F_n' narrowed to at most {} N/m: {why}", envelope.normal_force_max));
+        };
         let n = wheels.len();
-        let results: Vec<WheelResult> = (0..cases.len() * n)
-            .into_par_iter()
-            .map(|i| {
-                let case = &cases[i / n];
-                wheels[i % n].balance(parameters, case).map_err(|e| {
-                    Error::Usage(format!(
-                        "the response map's envelope reaches loads the model cannot solve: at F_n' = {} N/m, mu = {}, a_e = {} m, {e}; narrow the envelope (response.normal_force_max, response.effective_depth_max: FMU mapFnMax, mapAeMax)",
-                        case.loads.normal_force, case.force_ratio, case.effective_depth
-                    ))
-                })
-            })
-            .collect::<Result<_>>()?;
         let outputs: Vec<ContactOutputs> = cases
             .iter()
             .zip(results.chunks(n))
@@ -157,7 +172,9 @@ impl ResponseMap {
         let surfaces: Vec<Fitted> =
             series.into_par_iter().map(|(values, positive)| fit(values, positive)).collect();
         Ok(ResponseMap {
+            requested,
             envelope,
+            narrowed,
             axes,
             surfaces,
             tip_overloaded: outputs.iter().map(|o| o.tip_overloaded).collect(),
@@ -353,6 +370,19 @@ fn coordinates(case: &LoadCase) -> [f64; 3] {
 }
 
 /// The loads of a design point x = (ln F_n', mu, ln a_e): a = a_e + F_n'/k_m (Eq. 24).
+/// The design loads of `envelope` on `axes`, axis 3 fastest.
+fn design(p: &ProcessParameters, envelope: &ResponseParameters, axes: &[Axis; 3]) -> Result<Vec<LoadCase>> {
+    let mut cases = Vec::with_capacity(axes.iter().map(|a| a.nodes).product());
+    for i in 0..axes[0].nodes {
+        for j in 0..axes[1].nodes {
+            for k in 0..axes[2].nodes {
+                cases.push(design_case(p, envelope, [axes[0].node(i), axes[1].node(j), axes[2].node(k)])?);
+            }
+        }
+    }
+    Ok(cases)
+}
+
 /// The envelope's ends are its bounds exactly, not their round trip through ln and exp.
 fn design_case(p: &ProcessParameters, e: &ResponseParameters, x: [f64; 3]) -> Result<LoadCase> {
     let normal_force = x[0].exp().clamp(e.normal_force_min, e.normal_force_max);
