@@ -176,7 +176,8 @@ def check_structure(structure):
             v = lookup((sim.name, name), "InitialValue of")
             if v is None:
                 continue
-            if v.type != kind:
+            # FMI 2.0 sets an Enumeration through fmi2SetInteger: an Integer value sets it.
+            if v.type != kind and not (v.type == "Enumeration" and kind == "Integer"):
                 problems.append(f"InitialValue of {sim.name}.{name}: given as {kind} = {value}, the variable is {v.type}")
             if v.causality not in ("parameter", "input"):
                 problems.append(f"InitialValue of {sim.name}.{name}: causality '{v.causality}' cannot be set")
