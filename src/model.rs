@@ -242,7 +242,8 @@ impl ContactModel {
 
     /// The outputs for `loads` in the model's response mode, and where they came from: exact
     /// solves, or the map (built when first needed); in map mode, loads outside the envelope
-    /// and no normal force are solved exactly.
+    /// and no normal force are solved exactly, and so is every step with the explicit solver
+    /// (the map is made of static equilibria).
     pub fn respond(&mut self, loads: &Loads) -> Result<(ContactOutputs, Source)> {
         let case = loads.resolve(&self.resolved.process)?;
         match self.mapped(&case)? {
@@ -297,7 +298,11 @@ impl ContactModel {
         &mut self,
         case: &crate::process::LoadCase,
     ) -> Result<Option<std::result::Result<std::sync::Arc<ResponseMap>, String>>> {
-        if self.resolved.response.mode == ResponseMode::Exact || case.loads.normal_force == 0.0 {
+        // The map is made of static equilibria; the explicit solver, the paper's way, is chosen
+        // to check them and solves every step itself.
+        let exact = self.resolved.response.mode == ResponseMode::Exact
+            || self.resolved.solver.kind == SolverKind::Explicit;
+        if exact || case.loads.normal_force == 0.0 {
             return Ok(None);
         }
         self.response_map()?;

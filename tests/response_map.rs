@@ -168,3 +168,17 @@ fn an_envelope_beyond_the_window_is_narrowed_in_force() {
         Ok((_, Source::OutsideEnvelope(_))) | Err(_)
     ));
 }
+
+#[test]
+fn the_explicit_solver_solves_every_step_itself() {
+    let mut p = ModelParameters::default();
+    p.ensemble.wheels = 1;
+    p.solver.kind = grinding_contact::parameters::SolverKind::Explicit;
+    p.solver.max_steps = 10;
+    let mut m = ContactModel::build(&p).expect("builds");
+    let l = loads(9.3e3, 10e-6);
+    let (answer, source) = m.respond(&l).expect("steps");
+    assert_eq!(source, Source::Exact);
+    assert!(!answer.converged, "ten time steps do not balance the wheel");
+    assert!(m.built_response_map().is_none());
+}

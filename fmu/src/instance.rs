@@ -404,7 +404,11 @@ impl Instance {
                 category::SOLVER,
                 &per_wheel_values(&self.parameters, model.resolved_parameters()),
             );
-            if model.resolved_parameters().response.mode == grinding_contact::parameters::ResponseMode::Map {
+            let resolved = model.resolved_parameters();
+            // The explicit solver solves every step itself (`ContactModel::respond`): no map.
+            let mapped = resolved.response.mode == grinding_contact::parameters::ResponseMode::Map
+                && resolved.solver.kind == grinding_contact::parameters::SolverKind::Static;
+            if mapped {
                 let started = std::time::Instant::now();
                 let from_state = self
                     .pending_map
