@@ -42,8 +42,9 @@ parameter_group! {
             => RESPONSE_NORMAL_FORCE_MIN "response_normal_force_min_n_per_m",
             range Exclusive(0.0), Inclusive(0.5 * MAX_NORMAL_FORCE),
             fmi Real 1081 "mapFnMin" unit "N/m" in "N/mm": "response map: smallest specific normal force F_n' of the envelope";
-        /// Largest specific normal force F_n' of the envelope [N/m]. Default 30e3.
-        pub normal_force_max: f64 = 30e3
+        /// Largest specific normal force F_n' of the envelope [N/m]. Default 25e3 (the paper's
+        /// cases reach 19.3 N/mm).
+        pub normal_force_max: f64 = 25e3
             => RESPONSE_NORMAL_FORCE_MAX "response_normal_force_max_n_per_m",
             range Exclusive(0.0), Inclusive(MAX_NORMAL_FORCE),
             fmi Real 1082 "mapFnMax" unit "N/m" in "N/mm": "response map: largest specific normal force F_n' of the envelope";
@@ -62,8 +63,9 @@ parameter_group! {
             => RESPONSE_EFFECTIVE_DEPTH_MIN "response_effective_depth_min_m",
             range Exclusive(0.0), Inclusive(0.5 * MAX_SET_DEPTH),
             fmi Real 1085 "mapAeMin" unit "m" in "um": "response map: smallest effective depth of cut a_e (Eq. 24) of the envelope";
-        /// Largest effective depth of cut a_e of the envelope [m]. Default 40e-6.
-        pub effective_depth_max: f64 = 40e-6
+        /// Largest effective depth of cut a_e of the envelope [m]. Default 25e-6 (the paper's
+        /// cases reach 15.3 um; a = 20 um at most).
+        pub effective_depth_max: f64 = 25e-6
             => RESPONSE_EFFECTIVE_DEPTH_MAX "response_effective_depth_max_m",
             range Exclusive(0.0), Inclusive(MAX_SET_DEPTH),
             fmi Real 1086 "mapAeMax" unit "m" in "um": "response map: largest effective depth of cut a_e of the envelope";
