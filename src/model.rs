@@ -223,17 +223,30 @@ impl ContactModel {
         Ok(self.map.as_deref().expect("the map was just set"))
     }
 
+    /// Whether the model answers from its response map (`respond`, `tangent`): in map mode
+    /// with the static solver. The map is made of static equilibria; the explicit solver, the
+    /// paper's way, is chosen to check them and solves every step itself.
+    pub fn answers_from_map(&self) -> bool {
+        self.resolved.response.mode == ResponseMode::Map && self.resolved.solver.kind == SolverKind::Static
+    }
+
     /// The response map if it has been built or set.
     pub fn built_response_map(&self) -> Option<&ResponseMap> {
         self.map.as_deref()
     }
 
     /// Uses `map` (a map of this model, e.g. from a serialised FMU state) as the model's
-    /// response map; refused if it was built over another envelope.
+    /// response map; refused if it was built over another envelope or its parts do not fit
+    /// together.
     pub fn set_response_map(&mut self, map: ResponseMap) -> Result<()> {
         if map.requested != self.resolved.response {
             return Err(Error::Usage(
                 "the response map was built over another envelope than the model's".into(),
+            ));
+        }
+        if !map.is_whole() {
+            return Err(Error::Usage(
+                "the response map's axes, surfaces and flags do not fit together".into(),
             ));
         }
         self.map = Some(std::sync::Arc::new(map));
@@ -298,11 +311,7 @@ impl ContactModel {
         &mut self,
         case: &crate::process::LoadCase,
     ) -> Result<Option<std::result::Result<std::sync::Arc<ResponseMap>, String>>> {
-        // The map is made of static equilibria; the explicit solver, the paper's way, is chosen
-        // to check them and solves every step itself.
-        let exact = self.resolved.response.mode == ResponseMode::Exact
-            || self.resolved.solver.kind == SolverKind::Explicit;
-        if exact || case.loads.normal_force == 0.0 {
+        if !self.answers_from_map() || case.loads.normal_force == 0.0 {
             return Ok(None);
         }
         self.response_map()?;

@@ -182,3 +182,17 @@ fn the_explicit_solver_solves_every_step_itself() {
     assert!(!answer.converged, "ten time steps do not balance the wheel");
     assert!(m.built_response_map().is_none());
 }
+
+#[test]
+fn a_map_whose_parts_do_not_fit_together_is_refused() {
+    // As a hand-written FMU state could carry it: one coefficient short.
+    let mut m = model(ResponseMode::Map, "");
+    let map = m.response_map().expect("builds").clone();
+    let mut value = serde_json::to_value(&map).expect("serialises");
+    let coefficients = value["surfaces"][0]["surface"]["coefficients"].as_array_mut().expect("an array");
+    coefficients.pop();
+    let damaged: grinding_contact::response::ResponseMap = serde_json::from_value(value).expect("reads");
+    let message = m.set_response_map(damaged).expect_err("refused").to_string();
+    assert!(message.contains("do not fit together"), "{message}");
+    assert!(m.set_response_map(map).is_ok());
+}

@@ -407,28 +407,25 @@ impl Instance {
                 category::SOLVER,
                 &per_wheel_values(&self.parameters, model.resolved_parameters()),
             );
-            let resolved = model.resolved_parameters();
-            // The explicit solver solves every step itself (`ContactModel::respond`): no map.
-            let mapped = resolved.response.mode == grinding_contact::parameters::ResponseMode::Map
-                && resolved.solver.kind == grinding_contact::parameters::SolverKind::Static;
-            if mapped {
+            if model.answers_from_map() {
                 let started = std::time::Instant::now();
                 let from_state = self
                     .pending_map
                     .take()
                     .filter(|(p, _)| *p == self.parameters)
                     .is_some_and(|(_, map)| model.set_response_map(map).is_ok());
-                let map = match from_state {
-                    true => model.built_response_map().ok_or_else(|| "no response map (internal)".to_string()),
-                    false => self.workers.install(|| model.response_map().map(|_| ()))?.map_err(|e| {
+                if !from_state {
+                    if let Err(e) = self.workers.install(|| model.response_map().map(|_| ()))? {
                         let message = format!(
                             "response map failed: {e}{} (FMU variables mapFnMin, mapFnMax, mapMuMin, mapMuMax, mapAeMin, mapAeMax: the envelope; or responseMode = exact)",
                             variable_of(&self.variables, &e)
                         );
                         self.failed_build = Some((self.parameters.clone(), message.clone()));
-                        message
-                    }).and_then(|()| model.built_response_map().ok_or_else(|| "no response map (internal)".to_string())),
-                }?;
+                        return Err(message);
+                    }
+                }
+                let map =
+                    model.built_response_map().ok_or_else(|| "no response map (internal)".to_string())?;
                 self.log(
                     status::OK,
                     category::SOLVER,

@@ -30,7 +30,7 @@ fn entry_path(directory: &Path, key: &str) -> PathBuf {
 pub(crate) fn load(directory: &Path, key: &str) -> Option<ResponseMap> {
     let bytes = read_entry(&entry_path(directory, key), None)?;
     let mut reader = open_entry(&bytes, MAGIC, FORMAT, key)?;
-    serde_json::from_slice(reader.rest()).ok()
+    serde_json::from_slice::<ResponseMap>(reader.rest()).ok().filter(ResponseMap::is_whole)
 }
 
 /// Stores `map` under `key`. A failure leaves the cache as it was and is returned; callers

@@ -29,9 +29,9 @@ use spline::{Axis, Hats, Jet, Surface};
 /// 1.6 nodes per basis function, so that GCV has residuals to judge the smoothing by.
 const DESIGN: [(usize, usize); 3] = [(16, 10), (5, 4), (10, 7)];
 
-/// The mapped quantities, in the order of the map's surfaces; the pressure profile's points
-/// follow them.
-const QUANTITIES: [Quantity; 11] = [
+/// The mapped outputs, in the order of the map's surfaces; the mean face level ([`FACE`]) and
+/// the pressure profile's points ([`PRESSURE`] on) follow them.
+const QUANTITIES: [Quantity; 10] = [
     Quantity::positive(|o| o.contact_length),
     Quantity::spread(|o| o.contact_length_std),
     Quantity::positive(|o| o.peak_penetration),
@@ -42,11 +42,12 @@ const QUANTITIES: [Quantity; 11] = [
     Quantity::positive(|o| o.grain_density),
     Quantity::positive(|o| o.force_mean),
     Quantity::positive(|o| o.force_max),
-    // The level of the workpiece face (mean over the wheels): its derivative is the
-    // contact stiffness. Stored in `contact_stiffness` of the design's outputs.
-    Quantity { get: |o| o.contact_stiffness, positive: false },
 ];
-const FACE: usize = 10;
+/// The surface of the level of the workpiece face (mean over the wheels): its derivative is
+/// the contact stiffness.
+const FACE: usize = QUANTITIES.len();
+/// The first surface of the pressure profile.
+const PRESSURE: usize = FACE + 1;
 
 /// One mapped figure of the ensemble outputs.
 #[derive(Clone, Copy)]
@@ -149,12 +150,9 @@ impl ResponseMap {
         let outputs: Vec<ContactOutputs> = cases
             .iter()
             .zip(results.chunks(n))
-            .map(|(case, wheels)| {
-                let mut o = summarise(parameters, &case.loads, case.effective_depth, wheels);
-                o.contact_stiffness = mean_face(wheels);
-                o
-            })
+            .map(|(case, wheels)| summarise(parameters, &case.loads, case.effective_depth, wheels))
             .collect();
+        let faces: Vec<f64> = results.chunks(n).map(mean_face).collect();
         let hats = Hats::new(&axes);
         let fit = |values: Vec<f64>, positive: bool| {
             let logarithm = positive && values.iter().all(|&v| v > 0.0);
@@ -164,6 +162,7 @@ impl ResponseMap {
         let series: Vec<(Vec<f64>, bool)> = QUANTITIES
             .iter()
             .map(|q| (outputs.iter().map(q.get).collect(), q.positive))
+            .chain(std::iter::once((faces, false)))
             .chain(
                 (0..PRESSURE_PROFILE_POINTS)
                     .map(|p| (outputs.iter().map(|o| o.pressure_profile[p]).collect(), false)),
@@ -182,6 +181,21 @@ impl ResponseMap {
             unconverged_wheels: outputs.iter().map(|o| o.unconverged_wheels).max().unwrap_or(0),
             design_points: cases.len(),
         })
+    }
+
+    /// Whether the map's parts fit together (axes, surfaces and flags of the sizes its design
+    /// gives): a map read back from the cache or from an FMU state that does not is refused,
+    /// so that no evaluation indexes outside it.
+    pub(crate) fn is_whole(&self) -> bool {
+        let axes_ok =
+            self.axes.iter().all(|a| a.nodes >= 2 && a.basis >= 4 && a.lo.is_finite() && a.hi > a.lo);
+        let coefficients: usize = self.axes.iter().map(|a| a.basis).product();
+        let nodes: usize = self.axes.iter().map(|a| a.nodes).product();
+        axes_ok
+            && self.surfaces.len() == PRESSURE + PRESSURE_PROFILE_POINTS
+            && self.surfaces.iter().all(|s| s.surface.len() == coefficients)
+            && self.tip_overloaded.len() == nodes
+            && self.design_points == nodes
     }
 
     /// Why `case` lies outside the envelope, if it does.
@@ -234,7 +248,7 @@ impl ResponseMap {
             converged: self.unconverged_wheels == 0,
             unconverged_wheels: self.unconverged_wheels,
             tip_overloaded: self.tip_overloaded_near(case),
-            pressure_profile: std::array::from_fn(|p| value(QUANTITIES.len() + p)),
+            pressure_profile: std::array::from_fn(|p| value(PRESSURE + p)),
         }
     }
 
@@ -303,7 +317,7 @@ impl ResponseMap {
             converged: false,
             unconverged_wheels: 0,
             tip_overloaded: false,
-            pressure_profile: std::array::from_fn(|i| d(QUANTITIES.len() + i)),
+            pressure_profile: std::array::from_fn(|i| d(PRESSURE + i)),
         }
     }
 

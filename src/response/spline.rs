@@ -164,6 +164,11 @@ impl Surface {
         Surface { coefficients, lambdas: [LAMBDAS[i], LAMBDAS[j], LAMBDAS[k]] }
     }
 
+    /// Number of coefficients.
+    pub(crate) fn len(&self) -> usize {
+        self.coefficients.len()
+    }
+
     /// The surface at `x` (each coordinate clamped to its axis).
     pub(crate) fn jet(&self, axes: &[Axis; 3], x: [f64; 3]) -> Jet {
         let l = [axes[0].local(x[0]), axes[1].local(x[1]), axes[2].local(x[2])];
