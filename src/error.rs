@@ -19,7 +19,7 @@ pub enum Error {
         allowed: String,
     },
     /// A model parameter or a load outside its allowed range (or NaN), as found by
-    /// [`crate::parameters::ModelParameters::validate`] and [`crate::parameters::Loads::check`],
+    /// [`crate::parameters::ModelParameters::check`] and [`crate::parameters::Loads::check`],
     /// or a load a solve cannot balance (a_e <= 0, mu > 2, beyond what the tips carry, a
     /// contact at the window's guard).
     #[error("{name} = {value} is out of range: allowed {allowed}")]
@@ -87,7 +87,7 @@ impl Bound {
 }
 
 /// The static range of a parameter or load, as its declaration gives it (`parameters`):
-/// what `ModelParameters::validate` and `Loads::check` check before any rule that depends on
+/// what `ModelParameters::check` and `Loads::check` check before any rule that depends on
 /// other fields.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Range {

@@ -16,7 +16,7 @@
 //! The public API is what the CLI, the FMU (through the variable table of
 //! `modelDescription`), the tests and the examples use: [`model::ContactModel`] (build, pack,
 //! from_packings, solve) with [`parameters::ModelParameters`] (checked by
-//! `ModelParameters::validate`) and [`parameters::Loads`]; one wheel's stages in
+//! `ModelParameters::check`) and [`parameters::Loads`]; one wheel's stages in
 //! [`pipeline`]; the solvers, body and packing types the tests drive directly; the validation
 //! cases and the report. What nothing outside the crate uses is `pub(crate)`, but for a type
 //! that a public signature carries and a few documented helpers (the unit conversions, the

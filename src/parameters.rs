@@ -5,7 +5,7 @@
 //! default, its [`Field`](crate::error::Field) (path, name with unit, static range), when it
 //! is used, and its FMU variable (value reference, name, unit and display unit,
 //! description). The struct, its `Default`, the constants of [`field`], the range checks of
-//! `ModelParameters::validate` and `Loads::check`, and the FMU's variable table
+//! `ModelParameters::check` and `Loads::check`, and the FMU's variable table
 //! (`modelDescription`) are generated from it. The defaults describe the validation case
 //! A46I8V-M-10 (paper Table 1 and Table 3); the per-wheel ones (density, d_b, L, rho_s) are
 //! `None` and follow the designation and the dressing (`ModelParameters::resolved`).
@@ -178,7 +178,7 @@ mod tests {
                 let mut base = using(p);
                 context(v, inside, &mut base);
                 let Some(m) = with(v, &base, inside) else { continue };
-                let result = m.validate().err();
+                let result = m.check().err();
                 if RULE_LIMITED.contains(&format!("{} {label}", v.name).as_str()) {
                     assert!(refused_naming(result, &p.field), "{} {label} = {inside}", v.name);
                 } else {
@@ -186,7 +186,7 @@ mod tests {
                 }
                 for x in outside {
                     let m = with(v, &using(p), x).expect("a number");
-                    assert!(refused_naming(m.validate().err(), &p.field), "{} = {x} ({label})", v.name);
+                    assert!(refused_naming(m.check().err(), &p.field), "{} = {x} ({label})", v.name);
                 }
                 tried += 1;
             }
@@ -233,7 +233,7 @@ mod tests {
                 }
             }
         }
-        assert!(ModelParameters::default().validate().is_ok());
+        assert!(ModelParameters::default().check().is_ok());
         assert!(Loads::default().check().is_ok());
     }
 }

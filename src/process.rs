@@ -8,7 +8,7 @@ use crate::parameters::{JohnsonCookState, Loads, ProcessParameters};
 
 /// Johnson-Cook effective yield stress (paper Eq. 27, tool-steel constants as printed, m = 1)
 /// [Pa]: [1860 + 477 eps^0.18] [1 + 0.012 ln(rate / rate_0)] [1 - (T - 280)/(1763 - 280)] MPa.
-/// The state is one that `ModelParameters::validate` passed.
+/// The state is one that `ModelParameters::check` passed.
 pub(crate) fn johnson_cook(state: &JohnsonCookState) -> f64 {
     let hardening = 1860.0 + 477.0 * state.plastic_strain.powf(0.18);
     let rate = 1.0 + 0.012 * (state.strain_rate / state.reference_strain_rate).ln();
@@ -60,7 +60,7 @@ pub(crate) struct LoadCase {
 /// check, `Loads::check`, is in `parameters::field`).
 impl Loads {
     /// The load case of these loads under the process `p` (which passed
-    /// `ModelParameters::validate`): the loads checked, a_e and mu.
+    /// `ModelParameters::check`): the loads checked, a_e and mu.
     pub(crate) fn resolve(&self, p: &ProcessParameters) -> Result<LoadCase> {
         Ok(LoadCase {
             loads: *self,
@@ -70,7 +70,7 @@ impl Loads {
     }
 
     /// a_e for `loads` (Eq. 24, or a_e = a), checked: positive whenever there is a load [m].
-    /// `p` passed `ModelParameters::validate`.
+    /// `p` passed `ModelParameters::check`.
     pub(crate) fn effective_depth(&self, p: &ProcessParameters) -> Result<f64> {
         self.check()?;
         let loads = self;

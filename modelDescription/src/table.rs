@@ -495,7 +495,7 @@ mod tests {
         }
     }
 
-    /// The defaults with every parameter in use: validate skips a value that an explicit
+    /// The defaults with every parameter in use: the check skips a value that an explicit
     /// alternative overrides (Johnson-Cook's state under a given sigma_y, G_dyn under a given
     /// d_b, the explicit solver's settings with the static one).
     fn every_value_used() -> ModelParameters {
@@ -503,12 +503,12 @@ mod tests {
         p.contact.yield_stress = None;
         p.dressing.bond_fracture_depth = None;
         p.solver.kind = grinding_contact::parameters::SolverKind::Explicit;
-        assert!(p.validate().is_ok());
+        assert!(p.check().is_ok());
         p
     }
 
-    /// The error of a bad value set through variable `v`: validate's for a parameter, the
-    /// loads' check for an input.
+    /// The error of a bad value set through variable `v`: `ModelParameters::check`'s for a
+    /// parameter, `Loads::check`'s for an input.
     fn error_of(v: &Variable, bad: f64) -> Option<grinding_contact::Error> {
         let (mut p, mut l) = (every_value_used(), Loads::default());
         match v.access {
@@ -517,7 +517,7 @@ mod tests {
             Access::Input { set, .. } => set(&mut l, bad),
             _ => return None,
         }
-        p.validate().and_then(|()| l.check()).err()
+        p.check().and_then(|()| l.check()).err()
     }
 
     #[test]
@@ -539,7 +539,7 @@ mod tests {
             checked += 1;
         }
         assert!(checked >= 30, "only {checked} variables checked");
-        assert!(ModelParameters::default().validate().is_ok() && Loads::default().check().is_ok());
+        assert!(ModelParameters::default().check().is_ok() && Loads::default().check().is_ok());
     }
 
     #[test]

@@ -124,7 +124,7 @@ pub struct Packing {
     pub shrink_factor: f64,
 }
 
-fn validate(request: &SinteringRequest) -> Result<()> {
+fn check_request(request: &SinteringRequest) -> Result<()> {
     let GrainSizes { mean_diameter: d, half_range: mu } = request.sizes;
     if !(d.is_finite() && d > 0.0) {
         return Err(Error::out_of_range("grain_mean_diameter_m", d, "0 < value < inf"));
@@ -198,7 +198,7 @@ fn relax_skin(request: &SinteringRequest) -> f64 {
 
 /// Builds the packing, its bonds and the shrunk radii (see the module doc).
 pub(crate) fn sinter(request: &SinteringRequest) -> Result<Packing> {
-    validate(request)?;
+    check_request(request)?;
     let (lo, len) = packing_box(request)?;
     let sizes = request.sizes;
     let unit = sizes.mean_diameter;

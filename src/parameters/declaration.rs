@@ -3,9 +3,9 @@
 //! range), the condition under which it is used, and its FMU variable (value reference, name,
 //! unit, display unit, description). From that one entry come the struct field, its
 //! `Default`, the `Field` constant every check reports under, the range check of
-//! `ModelParameters::validate` (or `Loads::check`) and the row of the FMU's variable table
+//! `ModelParameters::check` (or `Loads::check`) and the row of the FMU's variable table
 //! (`modelDescription`). Rules that depend on other fields stay as code in
-//! `pipeline::validate` and the stages, reporting under the same `Field`.
+//! `pipeline::check` and the stages, reporting under the same `Field`.
 
 use crate::error::{Field, Range, Result};
 

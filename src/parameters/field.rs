@@ -2,7 +2,7 @@
 //! each, declared with its parameter (`parameters::declaration`), with the path the FMU's
 //! variable table gives it, the name with the unit that the messages use and its static
 //! range. Every check of a user's value reports under one of these;
-//! `ModelParameters::validate` (src/pipeline/validate.rs) and [`Loads::check`](super::Loads)
+//! `ModelParameters::check` (src/pipeline/check.rs) and [`Loads::check`](super::Loads)
 //! are where the values are checked.
 
 use std::sync::LazyLock;

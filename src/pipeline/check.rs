@@ -1,5 +1,5 @@
 //! The one check of a user's parameters, at the boundary of the library
-//! (`ModelParameters::validate`; the loads have `Loads::check`). Each value is checked here
+//! (`ModelParameters::check`; the loads have `Loads::check`). Each value is checked here
 //! once against the static range its declaration gives it (`parameters::declaration`), then
 //! against the rules that depend on other fields, under the same
 //! [`Field`](crate::error::Field) of `parameters::field`: the error names its path, its name
@@ -73,7 +73,7 @@ impl ModelParameters {
     /// These parameters with every per-wheel default that is `None` (density, d_b without a
     /// measured G_dyn, rho_s, L) taken from the designation and the dressing
     /// ([`crate::wheel_defaults::designation_defaults`]), checked
-    /// ([`ModelParameters::validate`]): the [`Valid`] parameters every stage takes. A
+    /// ([`ModelParameters::check`]): the [`Valid`] parameters every stage takes. A
     /// resolved set resolves to itself.
     pub fn resolved(&self) -> Result<Valid<ModelParameters>> {
         let mut p = self.clone();
@@ -92,7 +92,7 @@ impl ModelParameters {
             || (d.bond_fracture_depth.is_none() && d.measured_grain_density.is_none());
         if needed {
             // The user's own values first, so that an error names what the user gave.
-            self.validate()?;
+            self.check()?;
             let defaults = crate::wheel_defaults::designation_defaults(&p.wheel, &p.dressing)?;
             p.contact.sharpness_radius.get_or_insert(defaults.sharpness_radius);
             p.process.grit_spacing.get_or_insert(defaults.grit_spacing);
@@ -110,7 +110,7 @@ impl ModelParameters {
                 properties.volume_fraction,
             )?;
         }
-        p.validate()?;
+        p.check()?;
         Ok(Valid(p))
     }
 
@@ -119,7 +119,7 @@ impl ModelParameters {
     /// (the designation and the bulk overrides against its grain size), the slice against the
     /// wheel, the dressing, the process, the explicit solver and the response map's envelope.
     /// The build and the solves take parameters that passed.
-    pub fn validate(&self) -> Result<()> {
+    pub fn check(&self) -> Result<()> {
         for p in crate::parameters::declared() {
             if (p.applies)(self) {
                 (p.check)(self)?;
