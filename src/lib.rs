@@ -7,7 +7,7 @@
 //! [`calibration`] (beam micro-parameters), [`dressing`] (surface topography),
 //! [`process`] (the process relations: Johnson-Cook, Eqs. 5, 18, 23, 24),
 //! [`contact`] (grit-workpiece law and detection), [`solvers`] (static and explicit
-//! equilibrium), [`pipeline`] (one wheel through the stages: build, solve, summarise), [`model`] (the ensemble of
+//! equilibrium), [`pipeline`] (one wheel through the stages: build, solve, its result), [`model`] (the ensemble of
 //! random wheels: the entry point of the CLI and the FMU), [`validation`] (the paper's
 //! cases), [`wheel_defaults`] (the per-wheel parameters a designation implies), [`report`] and `baselines` (the validation table). `cache` holds what the disk
 //! cache of packings and built wheels shares (its location, atomic writes, checked reads).

@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 
 use super::build::{BodyReport, BuildTimes, DressedWheel, PackedWheel};
 use super::model_cache;
-use super::summary::{summarise, WheelResult};
+use super::result::WheelResult;
 use super::{IntoValid, Valid};
 use crate::body::{add_offset_force, offset_displacement, Body, DOFS_PER_ELEMENT};
 use crate::cache::CacheLocation;
@@ -289,7 +289,7 @@ impl WheelModel {
         } else {
             0.0
         };
-        Ok(summarise(state, stiffness, self.slice.width))
+        Ok(WheelResult::from_equilibrium(state, stiffness, self.slice.width))
     }
 
     /// The balanced state of `case` (static solver) without its contact stiffness (0): one
@@ -300,7 +300,7 @@ impl WheelModel {
         case: &LoadCase,
     ) -> Result<WheelResult> {
         let settings = self.settings_for(parameters, case)?;
-        Ok(summarise(self.equilibrium(&settings, None)?, 0.0, self.slice.width))
+        Ok(WheelResult::from_equilibrium(self.equilibrium(&settings, None)?, 0.0, self.slice.width))
     }
 
     /// The balanced state of this wheel under `loads` by damped explicit time stepping (the
@@ -354,7 +354,7 @@ impl WheelModel {
         )?
         .balance(&settings)?;
         let stiffness = self.solve_case(parameters, case)?.contact_stiffness;
-        Ok((summarise(state, stiffness, self.slice.width), outcome))
+        Ok((WheelResult::from_equilibrium(state, stiffness, self.slice.width), outcome))
     }
 
     /// The whole displacement field (6 per element) of the balanced state under `loads`,
