@@ -82,9 +82,10 @@ impl<L: GritLaw> ContactSolver<L> for ExplicitContact<'_> {
         let displacement: Vec<Vector3<f64>> =
             grits.iter().map(|g| offset_displacement(&relative, g.element, &g.offset)).collect();
         let deepest = ContactArc::new(self.candidates, peaks, settings)?.deepest_level();
-        let residual = outcome
-            .residual
-            .max((load.carried - settings.normal_force).abs() / settings.normal_force.max(f64::MIN_POSITIVE));
+        let residual = outcome.residual.max(
+            (load.carried - settings.slice_normal_force).abs()
+                / settings.slice_normal_force.max(f64::MIN_POSITIVE),
+        );
         let cutting_arc: Vec<bool> = peaks.z.iter().map(|&z| z > 0.0).collect();
         let balance = Balance {
             face: load.face,

@@ -8,7 +8,7 @@ use crate::parameters::{CuttingArcReading, PeakDepthReading};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactSettings<L = ShawLaw> {
     /// Applied normal force on the slice, F_n' b_s [N].
-    pub normal_force: f64,
+    pub slice_normal_force: f64,
     /// mu = F_t' / F_n' (Eq. 19) [-].
     pub force_ratio: f64,
     /// a_e [m].

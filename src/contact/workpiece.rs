@@ -137,7 +137,7 @@ impl<L: GritLaw> ExternalLoad for WorkpieceLoad<'_, L> {
             add_offset_force(out, g.element, &g.offset, &force);
         }
         // The block: M dv/dt = -F(t) + sum f_n - c v, critically damped on its contact stiffness.
-        let applied = s.normal_force * (self.time / self.ramp_time).min(1.0);
+        let applied = s.slice_normal_force * (self.time / self.ramp_time).min(1.0);
         let block_damping = 2.0 * (block_stiffness * self.mass).sqrt();
         let acceleration = (-applied + on_block - block_damping * self.velocity) / self.mass;
         self.velocity += dt * acceleration;
@@ -147,7 +147,7 @@ impl<L: GritLaw> ExternalLoad for WorkpieceLoad<'_, L> {
     fn settled(&self) -> bool {
         let s = self.settings;
         self.time >= self.ramp_time
-            && (self.carried - s.normal_force).abs() <= s.tolerance * s.normal_force
+            && (self.carried - s.slice_normal_force).abs() <= s.tolerance * s.slice_normal_force
             && self.velocity.abs() * self.ramp_time <= s.tolerance * 1e-6
     }
 }

@@ -246,7 +246,7 @@ impl WheelModel {
             ),
         };
         Ok(ContactSettings {
-            normal_force: case.loads.normal_force * self.slice.width,
+            slice_normal_force: case.loads.normal_force * self.slice.width,
             force_ratio: case.force_ratio,
             law: ShawLaw::new(yield_stress, case.force_ratio, c.shaw_factor),
             effective_depth: a_e,
@@ -272,7 +272,7 @@ impl WheelModel {
     ) -> Result<WheelResult> {
         let settings = self.settings_for(parameters, case)?;
         let state = self.equilibrium(&settings, None)?;
-        let stiffness = if settings.normal_force > 0.0 {
+        let stiffness = if settings.slice_normal_force > 0.0 {
             // The two neighbouring states start from the balanced one, scaled.
             let mut forces = vec![0.0; self.candidates.len()];
             for c in &state.contacts {
@@ -280,7 +280,8 @@ impl WheelModel {
             }
             let near = |factor: f64| {
                 let start: Vec<f64> = forces.iter().map(|f| f * factor).collect();
-                let near = ContactSettings { normal_force: settings.normal_force * factor, ..settings };
+                let near =
+                    ContactSettings { slice_normal_force: settings.slice_normal_force * factor, ..settings };
                 self.equilibrium(&near, Some(&start))
             };
             let plus = near(1.0 + STIFFNESS_STEP)?;
@@ -396,7 +397,7 @@ impl WheelModel {
         let guard = WINDOW_HALF_LENGTH - WINDOW_GUARD;
         if let Some(c) = state.contacts.iter().find(|c| c.z.abs() > guard) {
             return Err(NORMAL_FORCE.error(
-                settings.normal_force / self.slice.width,
+                settings.slice_normal_force / self.slice.width,
                 format!(
                     "a load whose contact stays within |z| < {guard} m of the bottom point (a grit touches at z = {} m)",
                     c.z

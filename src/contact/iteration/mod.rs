@@ -56,9 +56,9 @@ pub fn solve_from<L: GritLaw>(
             initial.len()
         )));
     }
-    let total = settings.normal_force;
+    let total = settings.slice_normal_force;
     if !(total.is_finite() && total >= 0.0) {
-        return Err(Error::out_of_range("normal_force_n", total, "0 <= value"));
+        return Err(Error::out_of_range("slice_normal_force_n", total, "0 <= value"));
     }
     if total == 0.0 {
         return Ok(Equilibrium::unloaded(n));
@@ -171,7 +171,7 @@ impl<L: GritLaw> Iteration<'_, L> {
     /// starting at `first_relaxation`; a pass after the first is a recovery pass.
     fn pass(&mut self, first_relaxation: f64) -> Result<PassEnd> {
         let s = self.settings;
-        let (n, total) = (self.candidates.len(), s.normal_force);
+        let (n, total) = (self.candidates.len(), s.slice_normal_force);
         let bound = s.tolerance * total;
         let pass_start = self.iterations;
         let recovery = pass_start > 0;
@@ -228,7 +228,7 @@ mod tests {
 
     fn settings_with<L>(force: f64, law: L) -> ContactSettings<L> {
         ContactSettings {
-            normal_force: force,
+            slice_normal_force: force,
             force_ratio: 0.5,
             effective_depth: 10e-6,
             max_uncut_chip_thickness: 0.4e-6,
@@ -386,7 +386,7 @@ mod tests {
     fn an_overload_no_tip_can_carry_is_an_error() {
         let grit = [Candidate { peak: Vector3::zeros(), depth: 0.0, sharpness: 29e-6 }];
         let err = solve(&grit, &mut RigidWheel, &settings(1e4)).unwrap_err();
-        assert!(err.to_string().contains("normal_force"), "{err}");
+        assert!(err.to_string().contains("slice_normal_force_n"), "{err}");
     }
 
     /// A law other than Shaw's: a linear spring of stiffness k per metre of tip radius,

@@ -35,7 +35,7 @@ pub(super) fn react<L: GritLaw>(
     let mut arc = ContactArc::new(candidates, peaks, settings)?;
     let mut forces = vec![0.0; n];
     let mut penetrations = vec![0.0; n];
-    let target = settings.normal_force;
+    let target = settings.slice_normal_force;
     // The load F_n' b_s on the slice [N], reported under the load's field.
     let overload = || Error::Parameter {
         path: crate::parameters::field::NORMAL_FORCE.path,
