@@ -13,7 +13,7 @@ pub(crate) fn contact_modulus(wheel_modulus: f64, wheel_poisson: f64, baseline: 
 
 /// Rowe-Qi contact length [m] for a specific normal force F_n' [N/m].
 pub(crate) fn rowe_qi_contact_length(
-    geometric_length: f64,
+    geometric_contact_length: f64,
     normal_force: f64,
     wheel_diameter: f64,
     contact_modulus: f64,
@@ -21,7 +21,7 @@ pub(crate) fn rowe_qi_contact_length(
 ) -> f64 {
     let elastic = 8.0 * roughness_factor * roughness_factor * normal_force * wheel_diameter
         / (std::f64::consts::PI * contact_modulus);
-    (geometric_length * geometric_length + elastic).sqrt()
+    (geometric_contact_length * geometric_contact_length + elastic).sqrt()
 }
 
 #[cfg(test)]

@@ -121,7 +121,7 @@ mod tests {
     }
 
     #[test]
-    fn geometric_length_with_machine_stiffness_reproduces_table_3() {
+    fn geometric_contact_length_with_machine_stiffness_reproduces_table_3() {
         // A46I8V-C-10: a = 10 um, F_n' = 4.2 N/mm, k_m = 2.2 N/(mm um): l_g = 1.56 mm.
         let a_e = effective_depth(10e-6, 4.2e3, 2.2e9);
         let l_g = geometric_contact_length(0.3, a_e);
@@ -136,7 +136,7 @@ mod tests {
     }
 
     #[test]
-    fn wheel_speed_is_twice_the_cutting_speed_over_the_diameter() {
+    fn wheel_angular_speed_is_twice_the_cutting_speed_over_the_diameter() {
         assert!((wheel_angular_speed(24.0, 0.3) - 160.0).abs() < 1e-9);
     }
 

@@ -116,7 +116,7 @@ pub fn build_specimen(settings: &SpecimenSettings) -> Result<Specimen> {
     check_range("calibration_elements", settings.elements as f64, 50.0, 1e6)?;
     check_range("calibration_aspect_ratio", settings.aspect_ratio, 1.0, 10.0)?;
     check_range("calibration_grip_in_grains", settings.grip_in_grains, 0.2, 5.0)?;
-    check_positive("grain_mean_diameter_m", settings.mean_diameter, f64::MAX)?;
+    check_positive("mean_grain_diameter_m", settings.mean_diameter, f64::MAX)?;
     check_range("volume_fraction", settings.volume_fraction, 0.05, 0.64)?;
     let radius = specimen_radius(settings);
     let length = 2.0 * settings.aspect_ratio * radius;

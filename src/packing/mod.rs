@@ -127,13 +127,13 @@ pub struct Packing {
 fn check_request(request: &SinteringRequest) -> Result<()> {
     let GrainSizes { mean_diameter: d, half_range: mu } = request.sizes;
     if !(d.is_finite() && d > 0.0) {
-        return Err(Error::out_of_range("grain_mean_diameter_m", d, "0 < value < inf"));
+        return Err(Error::out_of_range("mean_grain_diameter_m", d, "0 < value < inf"));
     }
     if !(mu.is_finite() && mu >= 0.0 && mu < d) {
         return Err(Error::out_of_range(
-            "grain_half_range_m",
+            "grain_size_half_range_m",
             mu,
-            format!("0 <= value < grain_mean_diameter_m = {d}"),
+            format!("0 <= value < mean_grain_diameter_m = {d}"),
         ));
     }
     let vg = request.volume_fraction;

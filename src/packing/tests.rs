@@ -171,9 +171,9 @@ fn invalid_requests_are_rejected_with_the_field_named() {
     assert_eq!(field_of(SinteringRequest { margin: -1.0, ..base() }), "margin_m");
     assert_eq!(field_of(SinteringRequest { bond_tolerance: f64::NAN, ..base() }), "bond_tolerance");
     let sizes = GrainSizes { mean_diameter: 1e-4, half_range: 2e-4 };
-    assert_eq!(field_of(SinteringRequest { sizes, ..base() }), "grain_half_range_m");
+    assert_eq!(field_of(SinteringRequest { sizes, ..base() }), "grain_size_half_range_m");
     let sizes = GrainSizes { mean_diameter: -1e-4, half_range: 0.0 };
-    assert_eq!(field_of(SinteringRequest { sizes, ..base() }), "grain_mean_diameter_m");
+    assert_eq!(field_of(SinteringRequest { sizes, ..base() }), "mean_grain_diameter_m");
     let tiny = Cylinder { radius: 0.1 * MM, length: 0.1 * MM };
     assert_eq!(field_of(SinteringRequest { region: &tiny, ..base() }), "region_volume_m3");
     let thin = WheelSegment { width: 0.5 * MM, ..region };

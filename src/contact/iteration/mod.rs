@@ -282,7 +282,7 @@ mod tests {
     }
 
     #[test]
-    fn rigid_cutting_arc_ends_near_the_geometric_length() {
+    fn rigid_cutting_arc_ends_near_the_geometric_contact_length() {
         // Equal grit depths: the A-B band P_max - p_k < a_e ends at z = sqrt(d_s a_e) = 1.73 mm.
         let state = solve(&row(), &mut RigidWheel, &settings(10.0)).unwrap();
         let z_max = state.contacts.iter().map(|c| c.z).fold(f64::MIN, f64::max);
