@@ -75,25 +75,27 @@ enum Command {
         /// Wheel designation (without --case).
         #[arg(long)]
         wheel: Option<String>,
+        // Each load and parameter flag is the library's name of the quantity with its display
+        // unit; the short names by paper symbol (--fn-n-per-mm, --mu, ...) are hidden aliases.
         /// Specific normal force F_n' [N/mm].
-        #[arg(long)]
-        fn_n_per_mm: Option<f64>,
-        /// Force ratio mu = F_t' / F_n'.
-        #[arg(long)]
-        mu: Option<f64>,
+        #[arg(long, alias = "fn-n-per-mm")]
+        normal_force_n_per_mm: Option<f64>,
+        /// Force ratio mu = F_t' / F_n' [-].
+        #[arg(long, alias = "mu")]
+        force_ratio: Option<f64>,
         /// Set depth of cut a [um].
-        #[arg(long)]
-        a_um: Option<f64>,
+        #[arg(long, alias = "a-um")]
+        set_depth_um: Option<f64>,
         /// Dressing feed f_d [mm/rev].
-        #[arg(long)]
-        feed_mm: Option<f64>,
+        #[arg(long, alias = "feed-mm")]
+        dressing_feed_mm: Option<f64>,
         /// Bond-fracture dimension d_b [um].
-        #[arg(long, conflicts_with = "gdyn_per_mm2")]
-        d_b_um: Option<f64>,
+        #[arg(long, alias = "d-b-um", conflicts_with = "measured_grain_density_per_mm2")]
+        bond_fracture_depth_um: Option<f64>,
         /// Measured dynamic grain density G_dyn of the dressed wheel [1/mm^2]: d_b follows
         /// from it by Eq. 3 (the paper's way in, Section 2.2).
-        #[arg(long)]
-        gdyn_per_mm2: Option<f64>,
+        #[arg(long, alias = "gdyn-per-mm2")]
+        measured_grain_density_per_mm2: Option<f64>,
         /// Number of random wheels.
         #[arg(long)]
         wheels: Option<u32>,
@@ -288,12 +290,12 @@ fn run(command: Command) -> Result<(), String> {
         Command::Run {
             case,
             wheel,
-            fn_n_per_mm,
-            mu,
-            a_um,
-            feed_mm,
-            d_b_um,
-            gdyn_per_mm2,
+            normal_force_n_per_mm,
+            force_ratio,
+            set_depth_um,
+            dressing_feed_mm,
+            bond_fracture_depth_um,
+            measured_grain_density_per_mm2,
             wheels,
             seed,
             explicit,
@@ -315,23 +317,23 @@ fn run(command: Command) -> Result<(), String> {
                 }
             };
             let ratio = loads.tangential_force / loads.normal_force.max(f64::MIN_POSITIVE);
-            if let Some(f) = fn_n_per_mm {
+            if let Some(f) = normal_force_n_per_mm {
                 loads.normal_force = grinding_contact::units::n_per_mm_to_n_per_m(f);
                 loads.tangential_force = ratio * loads.normal_force;
             }
-            if let Some(mu) = mu {
+            if let Some(mu) = force_ratio {
                 loads.tangential_force = mu * loads.normal_force;
             }
-            if let Some(a) = a_um {
+            if let Some(a) = set_depth_um {
                 loads.set_depth = grinding_contact::units::um_to_m(a);
             }
-            if let Some(f) = feed_mm {
+            if let Some(f) = dressing_feed_mm {
                 parameters.dressing.feed = grinding_contact::units::mm_to_m(f);
             }
-            if let Some(d) = d_b_um {
+            if let Some(d) = bond_fracture_depth_um {
                 parameters.dressing.bond_fracture_depth = Some(grinding_contact::units::um_to_m(d));
             }
-            if let Some(g) = gdyn_per_mm2 {
+            if let Some(g) = measured_grain_density_per_mm2 {
                 parameters.dressing.bond_fracture_depth = None;
                 parameters.dressing.measured_grain_density =
                     Some(grinding_contact::units::per_mm2_to_per_m2(g));

@@ -27,6 +27,14 @@ fn bad_designations_exit_non_zero_with_the_field_named() {
 
 #[test]
 fn bad_loads_exit_non_zero_with_the_input_named() {
+    let (code, stderr) =
+        run(&["run", "--case", "A46I8V-M-10", "--wheels", "1", "--normal-force-n-per-mm=-1"]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("normal_force"), "{stderr}");
+    let (code, stderr) = run(&["run", "--case", "A46I8V-M-10", "--wheels", "1", "--force-ratio", "3"]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stderr.contains("tangential_force"), "{stderr}");
+    // The short names by paper symbol are accepted too.
     let (code, stderr) = run(&["run", "--case", "A46I8V-M-10", "--wheels", "1", "--fn-n-per-mm=-1"]);
     assert_eq!(code, 1, "{stderr}");
     assert!(stderr.contains("normal_force"), "{stderr}");
