@@ -1,5 +1,5 @@
 //! Time of one wheel's factorisation, phase by phase, on one thread (docs/BENCHMARKS.md,
-//! "Issue 11"): each dressed wheel of a designation is factored as its build does
+//! "Factorisation ordering"): each dressed wheel of a designation is factored as its build does
 //! ([`WheelModel::from_packing`]: the window grits' elements last, then the spun state and the
 //! window compliance), one JSON line per (seed, dressing, repetition) with the factor's size,
 //! the ordering used, the wall time of each phase and the build's CPU time.

@@ -1,4 +1,4 @@
-//! Cold packing time and packing identity (issue 11): packs wheels of one designation with the
+//! Cold packing time and packing identity: packs wheels of one designation with the
 //! disk cache off and prints, per seed, the thread CPU time of `PackedWheel::pack` and a
 //! FNV-1a 64 hash of every bit of the packing (positions, radii, bonds in order, dense volume
 //! fraction, shrink factor). With a directory, it also writes those bits to `DIR/WHEEL-SEED.bin`

@@ -1,6 +1,6 @@
-//! The response map against the exact ensemble (docs/MODEL.md section 10; issue #22's
-//! figures): its build time, the smoothness of two 400-load sweeps in both modes (the issue's:
-//! F_n' 2 -> 20 N/mm at a = 10 um, and a 4 -> 20 um at F_n' = 10 N/mm, mu 0.55, a_e = a), the
+//! The response map against the exact ensemble (docs/MODEL.md section 10, docs/BENCHMARKS.md):
+//! its build time, the smoothness of two 400-load sweeps in both modes (F_n' 2 -> 20 N/mm at
+//! a = 10 um, and a 4 -> 20 um at F_n' = 10 N/mm, mu 0.55, a_e = a), the
 //! time of one evaluation, and at the 12 validation loads the map's value against the exact
 //! ensemble mean of the same wheels, in standard errors of that mean.
 //!

@@ -6,7 +6,8 @@ use grinding_contact::model::{ContactModel, ContactOutputs};
 use grinding_contact::parameters::{Loads, ModelParameters, ResponseMode};
 use grinding_contact::response::Source;
 
-/// Two wheels of the A46I8V-M defaults with a_e = a (Eq. 24 off), as the sweeps.
+/// Two wheels of the A46I8V-M defaults with a_e = a (Eq. 24 off), as in the sweeps of
+/// examples/response_map.rs.
 fn model(mode: ResponseMode, cache: &str) -> ContactModel {
     let mut p = ModelParameters::default();
     p.ensemble.wheels = 2;

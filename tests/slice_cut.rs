@@ -7,7 +7,7 @@ use grinding_contact::parameters::SLICE_LENGTH;
 use grinding_contact::pipeline::{DressedWheel, PackedWheel, WheelModel};
 use grinding_contact::validation;
 
-/// Largest relative change of a window compliance column accepted (issue 11) [-].
+/// Largest relative change of a window compliance column accepted [-].
 const COLUMN_TOLERANCE: f64 = 5e-3;
 
 #[test]

@@ -269,10 +269,10 @@ fn uniform_tension_of_a_lattice_block_follows_the_lattice_young_modulus() {
     assert!((u2[6 * i + 1] / u[6 * i + 1] - 2.0).abs() < 1e-9);
     assert!(strain > 0.0);
     // The block is softer than the affine lattice (free surfaces, relaxation that is not
-    // affine): the ratio measured on 2026-12-19 was 0.888 (51.284 against 57.755 GPa). Within
-    // 15% of the formula, as checked before, a ratio of 0.85-1.15 passed, so an error that
-    // moved the block's stiffness by several percent (a factor 2 in the beams' bending
-    // stiffness, say) could pass at the edge; the recorded ratio holds it to 0.5%.
+    // affine): the measured ratio is 0.888 (51.284 against 57.755 GPa). A check within 15% of
+    // the formula (a ratio of 0.85-1.15) would let an error that moved the block's stiffness by
+    // several percent (a factor 2 in the beams' bending stiffness, say) pass at the edge; the
+    // recorded ratio holds it to 0.5%.
     let ratio = modulus / expected;
     assert!((ratio - 0.888).abs() < 0.005, "modulus ratio {ratio} (recorded 0.888)");
 }

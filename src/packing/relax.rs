@@ -211,7 +211,8 @@ impl SoftSpheres {
             let within = |q: &[f64; 4]| {
                 let d: [f64; 3] = std::array::from_fn(|k| min_image(q[k] - pi[k], box_len[k]));
                 let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                // factor * scale * (r_i + r_j) + extra, the product taken first as before.
+                // factor * scale * (r_i + r_j) + extra, factor * scale taken first: the packing's bits
+                // depend on the order of the products.
                 let reach = reach_factor * (ri + q[3]) + extra;
                 r2 < reach * reach
             };

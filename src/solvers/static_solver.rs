@@ -195,10 +195,9 @@ impl StaticSolver {
             CholeskySymbolicParams::default(),
         )
         .map_err(symbolic_error)?;
-        // A geometric nested dissection of the elements (bisection at the median of the
-        // longest extent, the bonded boundary layer as separator) was tried beside AMD until
-        // issue 11: it never gave the smaller factor (12-44% more entries on 384 wheels of
-        // both designations), so it is no longer computed (docs/BENCHMARKS.md).
+        // AMD only: a geometric nested dissection of the elements (bisection at the median of
+        // the longest extent, the bonded boundary layer as separator) never gives the smaller
+        // factor (12-44% more entries on 384 wheels of both designations; docs/BENCHMARKS.md).
         let symbolic_seconds = start.elapsed().as_secs_f64();
 
         let start = Instant::now();

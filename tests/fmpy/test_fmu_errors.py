@@ -146,7 +146,8 @@ def test_unknown_designation_fails_initialisation_with_a_message_and_can_be_corr
 
 def test_outputs_read_after_a_failed_initialisation_give_its_error_without_building_again(model):
     # Ecos goes on after an fmi2Error of fmi2ExitInitializationMode and reads every output:
-    # each read used to build the wheels again (seconds each) to fail the same way.
+    # without the remembered error each read would build the wheels again (seconds each) to
+    # fail the same way.
     log = Log()
     slave = model.new("failed", log=log, logging_on=True)
     slave.setupExperiment(startTime=0.0)

@@ -115,8 +115,7 @@ def test_steady_pass_equals_grinding_contact_alone_at_the_same_loads(system, run
         stock = r * stock + a
     assert len([p for p in pass_table if p.number < value("infeedPasses")]) == value("infeedPasses")
     assert abs(steady.depth / a - 1) < 0.05
-    # Measured 2026-12-16: 1.00386e-5 m against 1.00530e-5 m predicted (0.14%), infeed 1e-5 m
-    # (before the ordering change: 9.8502e-6 against 9.8607e-6).
+    # Measured: 1.00386e-5 m against 1.00530e-5 m predicted (0.14%), infeed 1e-5 m.
     assert steady.depth == pytest.approx(predicted, rel=0.005)
     # A consistency check, not a result: the machine model sets F_n' = K_g a_e by construction
     # (docs/MACHINE.md M2), so this only checks that the pass table reads the series it was

@@ -1,4 +1,4 @@
-"""scripts/sweep (issue 14): a study on a LocalCluster and on a real scheduler with two worker
+"""scripts/sweep: a study on a LocalCluster and on a real scheduler with two worker
 processes gives exactly the rows of direct FMU runs, a killed worker's group is retried, an
 interrupted sweep resumes without rerunning what it finished, a bad study is refused before
 anything runs.
