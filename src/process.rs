@@ -8,7 +8,7 @@ use crate::parameters::{JohnsonCookState, Loads, ProcessParameters};
 
 /// Johnson-Cook effective yield stress (paper Eq. 27, tool-steel constants as printed, m = 1)
 /// [Pa]: [1860 + 477 eps^0.18] [1 + 0.012 ln(rate / rate_0)] [1 - (T - 280)/(1763 - 280)] MPa.
-/// The state is one that `ModelParameters::validate` passed.
+/// The state is one that `ModelParameters::check` passed.
 pub(crate) fn johnson_cook(state: &JohnsonCookState) -> f64 {
     let hardening = 1860.0 + 477.0 * state.plastic_strain.powf(0.18);
     let rate = 1.0 + 0.012 * (state.strain_rate / state.reference_strain_rate).ln();
@@ -60,7 +60,7 @@ pub(crate) struct LoadCase {
 /// check, `Loads::check`, is in `parameters::field`).
 impl Loads {
     /// The load case of these loads under the process `p` (which passed
-    /// `ModelParameters::validate`): the loads checked, a_e and mu.
+    /// `ModelParameters::check`): the loads checked, a_e and mu.
     pub(crate) fn resolve(&self, p: &ProcessParameters) -> Result<LoadCase> {
         Ok(LoadCase {
             loads: *self,
@@ -70,7 +70,7 @@ impl Loads {
     }
 
     /// a_e for `loads` (Eq. 24, or a_e = a), checked: positive whenever there is a load [m].
-    /// `p` passed `ModelParameters::validate`.
+    /// `p` passed `ModelParameters::check`.
     pub(crate) fn effective_depth(&self, p: &ProcessParameters) -> Result<f64> {
         self.check()?;
         let loads = self;
@@ -121,7 +121,7 @@ mod tests {
     }
 
     #[test]
-    fn geometric_length_with_machine_stiffness_reproduces_table_3() {
+    fn geometric_contact_length_with_machine_stiffness_reproduces_table_3() {
         // A46I8V-C-10: a = 10 um, F_n' = 4.2 N/mm, k_m = 2.2 N/(mm um): l_g = 1.56 mm.
         let a_e = effective_depth(10e-6, 4.2e3, 2.2e9);
         let l_g = geometric_contact_length(0.3, a_e);
@@ -136,7 +136,7 @@ mod tests {
     }
 
     #[test]
-    fn wheel_speed_is_twice_the_cutting_speed_over_the_diameter() {
+    fn wheel_angular_speed_is_twice_the_cutting_speed_over_the_diameter() {
         assert!((wheel_angular_speed(24.0, 0.3) - 160.0).abs() < 1e-9);
     }
 

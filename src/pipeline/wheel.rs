@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 
 use super::build::{BodyReport, BuildTimes, DressedWheel, PackedWheel};
 use super::model_cache;
-use super::summary::{summarise, WheelResult};
+use super::result::WheelResult;
 use super::{IntoValid, Valid};
 use crate::body::{add_offset_force, offset_displacement, Body, DOFS_PER_ELEMENT};
 use crate::cache::CacheLocation;
@@ -246,7 +246,7 @@ impl WheelModel {
             ),
         };
         Ok(ContactSettings {
-            normal_force: case.loads.normal_force * self.slice.width,
+            slice_normal_force: case.loads.normal_force * self.slice.width,
             force_ratio: case.force_ratio,
             law: ShawLaw::new(yield_stress, case.force_ratio, c.shaw_factor),
             effective_depth: a_e,
@@ -272,7 +272,7 @@ impl WheelModel {
     ) -> Result<WheelResult> {
         let settings = self.settings_for(parameters, case)?;
         let state = self.equilibrium(&settings, None)?;
-        let stiffness = if settings.normal_force > 0.0 {
+        let stiffness = if settings.slice_normal_force > 0.0 {
             // The two neighbouring states start from the balanced one, scaled.
             let mut forces = vec![0.0; self.candidates.len()];
             for c in &state.contacts {
@@ -280,7 +280,8 @@ impl WheelModel {
             }
             let near = |factor: f64| {
                 let start: Vec<f64> = forces.iter().map(|f| f * factor).collect();
-                let near = ContactSettings { normal_force: settings.normal_force * factor, ..settings };
+                let near =
+                    ContactSettings { slice_normal_force: settings.slice_normal_force * factor, ..settings };
                 self.equilibrium(&near, Some(&start))
             };
             let plus = near(1.0 + STIFFNESS_STEP)?;
@@ -289,7 +290,7 @@ impl WheelModel {
         } else {
             0.0
         };
-        Ok(summarise(state, stiffness, self.slice.width))
+        Ok(WheelResult::from_equilibrium(state, stiffness, self.slice.width))
     }
 
     /// The balanced state of `case` (static solver) without its contact stiffness (0): one
@@ -300,7 +301,7 @@ impl WheelModel {
         case: &LoadCase,
     ) -> Result<WheelResult> {
         let settings = self.settings_for(parameters, case)?;
-        Ok(summarise(self.equilibrium(&settings, None)?, 0.0, self.slice.width))
+        Ok(WheelResult::from_equilibrium(self.equilibrium(&settings, None)?, 0.0, self.slice.width))
     }
 
     /// The balanced state of this wheel under `loads` by damped explicit time stepping (the
@@ -354,7 +355,7 @@ impl WheelModel {
         )?
         .balance(&settings)?;
         let stiffness = self.solve_case(parameters, case)?.contact_stiffness;
-        Ok((summarise(state, stiffness, self.slice.width), outcome))
+        Ok((WheelResult::from_equilibrium(state, stiffness, self.slice.width), outcome))
     }
 
     /// The whole displacement field (6 per element) of the balanced state under `loads`,
@@ -396,7 +397,7 @@ impl WheelModel {
         let guard = WINDOW_HALF_LENGTH - WINDOW_GUARD;
         if let Some(c) = state.contacts.iter().find(|c| c.z.abs() > guard) {
             return Err(NORMAL_FORCE.error(
-                settings.normal_force / self.slice.width,
+                settings.slice_normal_force / self.slice.width,
                 format!(
                     "a load whose contact stays within |z| < {guard} m of the bottom point (a grit touches at z = {} m)",
                     c.z
