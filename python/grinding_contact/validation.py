@@ -186,6 +186,8 @@ def main(argv=None):
     parser.add_argument("--cases", default="*", help="glob of the case names (default: all)")
     parser.add_argument("--fmu", type=pathlib.Path, default=FMU_DEFAULT)
     parser.add_argument("--out", type=pathlib.Path, default=OUT_DEFAULT)
+    parser.add_argument("--case-values", type=pathlib.Path, default=None,
+                        help="the case-values binary (default: target/release/case-values)")
     parser.add_argument("--one-per-group", action="store_true",
                         help="one simulation per wheel and dressing even where fixed parameters differ")
     args = parser.parse_args(argv)
@@ -195,12 +197,12 @@ def main(argv=None):
         raise SystemExit(f"validate_fmu: {args.fmu} not found: pack it with package-fmu first")
 
     names_by_group = {}
-    for row in list_cases():
+    for row in list_cases(args.case_values):
         if fnmatch.fnmatchcase(row["case"], args.cases):
             names_by_group.setdefault(row["group"], []).append(row["case"])
     if not names_by_group:
         raise SystemExit(f"validate_fmu: no validation case matches {args.cases!r}")
-    values = {name: case_values(name, args.wheels) for names in names_by_group.values() for name in names}
+    values = {name: case_values(name, args.wheels, args.case_values) for names in names_by_group.values() for name in names}
     wheels = values[next(iter(values))]["parameters"]["nWheels"]
     simulations, notes = plan(names_by_group, values, args.one_per_group)
     print(f"validate_fmu: {len(values)} cases, {len(simulations)} simulations of {args.fmu.name}, "
