@@ -42,7 +42,7 @@ pub use model::ModelParameters;
 pub use packing::PackingParameters;
 pub use process::{ProcessParameters, MAX_CUTTING_SPEED};
 pub use response::{ResponseMode, ResponseParameters, ENVELOPE_WIDTH};
-pub use solver::{SolverKind, SolverParameters};
+pub use solver::{SolverKind, SolverParameters, MIN_TOLERANCE};
 pub use wheel::WheelParameters;
 
 use declaration::{Declared, Parameter};

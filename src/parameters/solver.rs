@@ -15,6 +15,11 @@ enumeration! {
     }
 }
 
+/// The smallest tolerance: the face level that balances the total is found to 1e-13 of it
+/// (MODEL.md section 7), so below 1e-12 the iteration cannot tell a balanced state from one
+/// that is not, and every solve would run to its iteration limit and end unconverged.
+pub const MIN_TOLERANCE: f64 = 1e-12;
+
 parameter_group! {
     /// The equilibrium solver (MODEL.md section 7).
     #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -23,11 +28,10 @@ parameter_group! {
         pub kind: SolverKind = SolverKind::Static
             => SOLVER_KIND "solver",
             fmi Enumeration 1060 "solver": "equilibrium solver";
-        /// Relative force residual |F - sum f_n| / F at which the state counts as balanced [-];
-        /// the static iteration takes max(tolerance, 1e-12), the explicit solver needs it
-        /// above 0. Default 1e-6.
+        /// Relative force residual |F - sum f_n| / F at which the state counts as balanced [-],
+        /// at least [`MIN_TOLERANCE`]. Default 1e-6.
         pub tolerance: f64 = 1e-6
-            => TOLERANCE "tolerance", range Inclusive(0.0), Inclusive(1.0),
+            => TOLERANCE "tolerance", range Inclusive(MIN_TOLERANCE), Inclusive(1.0),
             fmi Real 1061 "tolerance": "relative force residual at which the state counts as balanced";
         /// Explicit solver: largest number of time steps. Default 2,000,000.
         pub max_steps: u64 = 2_000_000

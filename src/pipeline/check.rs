@@ -13,7 +13,7 @@ use std::borrow::Cow;
 use crate::error::{Field, Result};
 use crate::geometry::Slice;
 use crate::parameters::field::*;
-use crate::parameters::{ModelParameters, SolverKind, ENVELOPE_WIDTH};
+use crate::parameters::{ModelParameters, ENVELOPE_WIDTH};
 use crate::wheel::WheelProperties;
 
 pub use crate::parameters::MAX_CUTTING_SPEED;
@@ -171,12 +171,6 @@ impl ModelParameters {
             return Err(
                 WORK_SPEED.error(q.work_speed, format!("0 < value <= cutting speed {}", q.cutting_speed))
             );
-        }
-
-        // The static iteration takes max(tolerance, 1e-12): 0 is allowed there.
-        let s = &self.solver;
-        if s.kind == SolverKind::Explicit && s.tolerance <= 0.0 {
-            return Err(TOLERANCE.error(s.tolerance, "0 < value <= 1 (explicit solver)"));
         }
 
         // The map's envelope: a box of some width in each load, so that its design has

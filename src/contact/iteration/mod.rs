@@ -85,7 +85,7 @@ pub fn solve_from<L: GritLaw>(
         // The state the final forces produce, and how far it is from them.
         let (peaks, reaction) = iteration.react()?;
         let residual = relative_residual(&iteration.forces, &reaction.forces, end.set_valued, total);
-        let balanced = end.converged && residual <= settings.tolerance.max(1e-12) * 10.0;
+        let balanced = end.converged && residual <= settings.tolerance * 10.0;
         if balanced
             || iteration.compliance.is_rigid()
             || first_relaxation <= 0.5f64.powi(RECOVERY_PASSES as i32)
