@@ -14,6 +14,7 @@ import difflib
 import pathlib
 
 from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, printLogMessage
 
 FMI_OK, FMI_WARNING, FMI_DISCARD, FMI_ERROR, FMI_FATAL, FMI_PENDING = range(6)
@@ -58,9 +59,61 @@ class Log:
         self.records.clear()
 
 
+class AbandonedInstance(RuntimeError):
+    """An FMI call not made: an instance of the FMU returned fmi2Fatal before it (`fatal`, the
+    FMICallException of that call)."""
+
+    def __init__(self, call, fatal):
+        super().__init__(f"{call} not called: {fatal.function} of instance {fatal.instance!r} returned fmi2Fatal, "
+                         "after which FMI 2.0 allows no call to any instance of the FMU")
+        self.fatal = fatal
+
+
+class FMU2Instance(FMU2Slave):
+    """fmpy's FMU2Slave keeping FMI 2.0's rule for fmi2Fatal ("the model computations are
+    irreparably corrupted for all FMU instances [...] It is not possible to call any other
+    function for any of the FMU instances"): once a call of an instance of `model` returned
+    fmi2Fatal, terminate() and freeInstance() of each of its instances do nothing (the
+    instance and the library stay in memory) and every other FMI call raises
+    AbandonedInstance instead of reaching the FMU.
+
+    The pythonfmu 0.7.0 machine FMU is why: it answers any Python exception with fmi2Fatal
+    after releasing its Python objects (handle_py_exception's cleanPyObject), and releases them
+    again in fmi2FreeInstance (~PySlaveInstance), so a host that frees the instance after the
+    fatal status drops references it no longer holds (the slave object's, its log queue's and
+    the slave class's): the log queue is freed while the slave still refers to it, and the
+    garbage collector later crashes on it (the heap damage of docs/ROBUSTNESS.md). GrindingContact never returns fmi2Fatal. (The name starts with FMU2:
+    fmpy picks the prefix of the functions it loads from the class's name.)"""
+
+    def __init__(self, model, **kwargs):
+        self._fatal_model = model
+        super().__init__(**kwargs)
+
+    def _call(self, fname, *args):
+        fatal = self._fatal_model.fatal
+        if fatal is not None:
+            raise AbandonedInstance(fname, fatal)
+        try:
+            return super()._call(fname, *args)
+        except FMICallException as e:
+            if e.status == FMI_FATAL:
+                e.instance = self.instanceName
+                self._fatal_model.fatal = e
+            raise
+
+    def terminate(self):
+        if self._fatal_model.fatal is None:
+            return super().terminate()
+
+    def freeInstance(self):
+        if self._fatal_model.fatal is None:
+            super().freeInstance()
+
+
 class Model:
     """An FMU: its model description, its variables by name and the extracted copy its
-    instances load the library from."""
+    instances load the library from. `fatal`: the FMICallException of the first call of one
+    of its instances that returned fmi2Fatal, if any (then its instances are abandoned: FMU2Instance)."""
 
     def __init__(self, path, unzipdir=None):
         """`unzipdir`: an extracted copy to load the library from (default: `path` extracted
@@ -74,6 +127,7 @@ class Model:
         self.inputs = by("input")
         self.outputs = by("output")
         self.settable = by("parameter", "input")
+        self.fatal = None
 
     @property
     def unzipdir(self):
@@ -103,8 +157,12 @@ class Model:
         return {item.name: int(item.value) for item in self.variable(name).declaredType.items}
 
     def new(self, name="instance", log=None, logging_on=False):
-        """A new instance (fmi2Instantiate), logging to `log` (a Log; default fmpy's printer)."""
-        slave = FMU2Slave(
+        """A new instance (fmi2Instantiate), logging to `log` (a Log; default fmpy's printer): a
+        FMU2Instance, abandoned rather than freed after an fmi2Fatal."""
+        if self.fatal is not None:
+            raise AbandonedInstance(f"fmi2Instantiate of {name!r}", self.fatal)
+        slave = FMU2Instance(
+            self,
             guid=self.description.guid,
             unzipDirectory=self.unzipdir,
             modelIdentifier=self.description.coSimulation.modelIdentifier,
@@ -177,7 +235,8 @@ class Model:
 
 def free(slave):
     """fmi2Terminate and fmi2FreeInstance, whatever state the instance is in (an error of
-    either is not the caller's to handle: the instance is gone either way)."""
+    either is not the caller's to handle: the instance is gone either way; after an fmi2Fatal
+    neither is called, FMU2Instance)."""
     for call in (slave.terminate, slave.freeInstance):
         try:
             call()

@@ -2,11 +2,13 @@
 enumeration items of the model description alone (no FMU: a recording stand-in for the
 instance)."""
 
+import ctypes
 import pathlib
 
 import pytest
+from fmpy.fmi1 import FMICallException
 
-from grinding_contact.driver import Log, Model
+from grinding_contact.driver import FMI_ERROR, FMI_FATAL, FMI_OK, AbandonedInstance, FMU2Instance, Log, Model
 
 DESCRIPTION = pathlib.Path(__file__).parent / "data" / "modelDescription.xml"
 
@@ -86,3 +88,63 @@ def test_the_log_decodes_every_message_and_a_missing_category():
     seen = []
     Log(lambda *message: seen.append(message))._log(None, b"sweep-1", 1, b"logStatusWarning", b"not converged")
     assert seen == [("sweep-1", 1, "logStatusWarning", "not converged")]
+
+
+class FmuFunction:
+    """A C function of the FMU as fmpy's _call sees it: records its name, returns `status`."""
+
+    restype = ctypes.c_int
+    argnames = argtypes = ()
+
+    def __init__(self, calls, name, status):
+        self.calls, self.name, self.status = calls, name, status
+
+    def __call__(self, *args):
+        self.calls.append(self.name)
+        return self.status
+
+
+def instance_of(model, statuses):
+    """An FMU2Instance of `model` whose FMI functions answer `statuses` ({name: status},
+    fmi2OK otherwise): no library is loaded, fmi2FreeInstance's unloading is skipped."""
+    calls = []
+    instance = FMU2Instance.__new__(FMU2Instance)
+    instance._fatal_model = model
+    instance._functions = {name: FmuFunction(calls, name, statuses.get(name, FMI_OK))
+                           for name in ("fmi2ExitInitializationMode", "fmi2DoStep", "fmi2Terminate", "fmi2FreeInstance")}
+    instance.fmiCallLogger, instance.component, instance.instanceName = None, None, "machine"
+    instance.freeLibrary = lambda: calls.append("freeLibrary")
+    return instance, calls
+
+
+def test_after_fmi2Fatal_the_driver_calls_no_function_of_any_instance_of_the_fmu(model):
+    """FMI 2.0: after fmi2Fatal no function of any instance of the FMU may be called. The
+    pythonfmu machine FMU releases its Python objects when it returns fmi2Fatal and again in
+    fmi2FreeInstance: freeing the instance after the fatal status damaged the host's heap
+    (docs/ROBUSTNESS.md). terminate() and freeInstance() call nothing after it, any other call
+    raises, and so does a new instance of the model."""
+    machine, calls = instance_of(model, {"fmi2ExitInitializationMode": FMI_FATAL})
+    sibling, sibling_calls = instance_of(model, {})
+    with pytest.raises(FMICallException) as refused:
+        machine.exitInitializationMode()
+    assert refused.value.status == FMI_FATAL and model.fatal is refused.value
+    machine.terminate()
+    machine.freeInstance()
+    sibling.terminate()
+    sibling.freeInstance()
+    assert calls == ["fmi2ExitInitializationMode"] and sibling_calls == []
+    with pytest.raises(AbandonedInstance, match="fmi2DoStep not called: fmi2ExitInitializationMode of instance "
+                                                "'machine' returned fmi2Fatal"):
+        machine.doStep(0.0, 1.0)
+    with pytest.raises(AbandonedInstance):
+        model.new("again")
+
+
+def test_an_error_status_leaves_the_instance_to_be_terminated_and_freed(model):
+    machine, calls = instance_of(model, {"fmi2DoStep": FMI_ERROR})
+    with pytest.raises(FMICallException):
+        machine.doStep(0.0, 1.0)
+    machine.terminate()
+    machine.freeInstance()
+    assert model.fatal is None
+    assert calls == ["fmi2DoStep", "fmi2Terminate", "fmi2FreeInstance", "freeLibrary"]

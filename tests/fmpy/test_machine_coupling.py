@@ -8,8 +8,10 @@ import sys
 
 import numpy as np
 import pytest
+from fmpy.fmi1 import FMICallException
 
 from conftest import FMU_PATH, ROOT, Log, Model, skip_or_fail
+from grinding_contact.driver import FMI_FATAL
 
 sys.path.insert(0, str(ROOT / "machine"))
 import analysis  # noqa: E402
@@ -184,10 +186,65 @@ def test_machine_refuses_a_parameter_out_of_range_naming_it(system):
     machine.setupExperiment(startTime=0.0)
     model.set(machine, {"wheelheadMass": -1.0})
     machine.enterInitializationMode()
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException) as refused:
         machine.exitInitializationMode()
+    assert refused.value.status == FMI_FATAL  # pythonfmu answers any Python exception so
     assert "wheelheadMass = -1.0: must be finite and > 0" in log.text()
-    machine.freeInstance()
+    machine.freeInstance()  # does nothing after fmi2Fatal (driver.FMU2Instance; the next test)
+
+
+# A child process that drives the machine as the test above does, holding a reference to the
+# slave's log queue (pythonfmu's pMessages_) so that nothing is freed whatever the driver does,
+# and prints its reference count after the refusal and after terminate() and freeInstance().
+REFUSED_MACHINE = """
+import gc, json, os, sys
+from grinding_contact.driver import Model
+model = Model(sys.argv[1])
+machine = model.new("machine")
+cls = sys.modules["SurfaceGrinder"].SurfaceGrinder
+queue = next(o for o in gc.get_objects() if type(o) is cls).log_queue
+machine.setupExperiment(startTime=0.0)
+model.set(machine, {"wheelheadMass": -1.0})
+machine.enterInitializationMode()
+out = {}
+try:
+    machine.exitInitializationMode()
+except Exception as e:
+    out["status"] = getattr(e, "status", repr(e))
+out["after the refusal"] = sys.getrefcount(queue)
+machine.terminate()
+machine.freeInstance()
+out["after terminate and freeInstance"] = sys.getrefcount(queue)
+try:
+    model.new("again")
+    out["a new instance"] = "instantiated"
+except Exception as e:
+    out["a new instance"] = type(e).__name__
+print(json.dumps(out), flush=True)
+os._exit(0)  # the queue is held, nothing to tear down: the counts are the result
+"""
+
+
+def test_after_the_machines_fmi2Fatal_the_driver_frees_nothing_so_pythonfmu_releases_nothing_twice(system):
+    """pythonfmu 0.7.0 releases the slave's Python objects when it returns fmi2Fatal
+    (handle_py_exception) and again in fmi2FreeInstance: a host that freed the refused machine
+    freed its log queue while the slave still held it, and the garbage collector crashed on it
+    later in the same process (tests/fmpy in one pytest process, docs/ROBUSTNESS.md). FMI 2.0
+    allows no call after fmi2Fatal; the driver (FMU2Instance) makes none, so the count of the
+    queue stays where the refusal left it. With the driver of before (fmpy's FMU2Slave) it fell
+    by one in fmi2FreeInstance (sys.getrefcount 3 -> 2, with the same two holders: the slave
+    and the child) and a new instance was made."""
+    import json
+    import subprocess
+
+    fmu = system[0].simulators["machine"].source
+    run = subprocess.run([sys.executable, "-c", REFUSED_MACHINE, str(fmu)], capture_output=True, text=True,
+                         timeout=120)
+    assert run.returncode == 0, run.stdout + run.stderr
+    out = json.loads(run.stdout.splitlines()[-1])
+    assert out["status"] == FMI_FATAL, out
+    assert out["after terminate and freeInstance"] == out["after the refusal"], out
+    assert out["a new instance"] == "AbandonedInstance", out
 
 
 def test_machine_refuses_a_step_that_is_not_a_whole_number_of_internal_steps(system):
