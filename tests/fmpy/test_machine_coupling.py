@@ -326,28 +326,15 @@ def test_spark_in_and_spark_out_with_a_constant_contact_stiffness_are_geometric_
     k_c = 1.2e9
     path = structure.path.parent / "machine_alone.xml"
     path.write_text(MACHINE_ALONE.format(k_c=k_c))
-    cosim.check_structure(cosim.read_structure(path))
     extra = ("machine.Fn", "machine.ae", "machine.machineDeflection", "machine.tablePosition", "machine.passNumber")
-    # Both runs in a child process: a second libcosim execution of the pythonfmu machine in
-    # the pytest process corrupted its heap (a segfault in the interpreter's final garbage
-    # collection after every test had passed, 2 runs in 3, with no GrindingContact in this
-    # system; docs/ROBUSTNESS.md).
-    out = path.parent / "machine_alone.npz"
-    child = f"""
-import sys; sys.path.insert(0, {str(ROOT / "machine")!r})
-import numpy as np, cosim
-s = cosim.read_structure({str(path)!r}); v = cosim.check_structure(s); stop = cosim.program_duration(s, v)
-extra = {extra!r}
-a, b = cosim.run_libcosim(s, stop, extra), cosim.run_fmpy(s, stop, extra)
-np.savez({str(out)!r}, **{{"libcosim " + n: a[n] for n in extra}}, **{{"fmpy " + n: b[n] for n in extra}})
-import os; os._exit(0)  # the results are saved: no interpreter teardown
-"""
-    import subprocess
-    run = subprocess.run([sys.executable, "-c", child], capture_output=True, text=True, timeout=600)
-    assert run.returncode == 0, run.stderr
-    with np.load(out) as saved:
-        series = {n: saved["libcosim " + n] for n in extra}
-        assert np.array_equal(series["machine.Fn"], saved["fmpy machine.Fn"])
+    # In the pytest process again: the heap damage that moved these runs to a child process
+    # on 2026-12-16 was the refusal test's fmi2FreeInstance after pythonfmu's fmi2Fatal, not
+    # these runs (docs/ROBUSTNESS.md).
+    alone = cosim.read_structure(path)
+    variables = cosim.check_structure(alone)
+    stop = cosim.program_duration(alone, variables)
+    series = cosim.run_libcosim(alone, stop, extra)
+    assert np.array_equal(series["machine.Fn"], cosim.run_fmpy(alone, stop, extra)["machine.Fn"])
     k_m, k_g, a = value("machineStiffness"), force_model(value).grinding_stiffness, value("infeedDepth")
     q = analysis.spark_out_ratio_constant(k_c, k_m, k_g)
     length = value("workpieceLength")
