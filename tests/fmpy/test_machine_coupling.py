@@ -8,8 +8,10 @@ import sys
 
 import numpy as np
 import pytest
+from fmpy.fmi1 import FMICallException
 
 from conftest import FMU_PATH, ROOT, Log, Model, skip_or_fail
+from grinding_contact.driver import FMI_FATAL
 
 sys.path.insert(0, str(ROOT / "machine"))
 import analysis  # noqa: E402
@@ -183,10 +185,65 @@ def test_machine_refuses_a_parameter_out_of_range_naming_it(system):
     machine.setupExperiment(startTime=0.0)
     model.set(machine, {"wheelheadMass": -1.0})
     machine.enterInitializationMode()
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException) as refused:
         machine.exitInitializationMode()
+    assert refused.value.status == FMI_FATAL  # pythonfmu answers any Python exception so
     assert "wheelheadMass = -1.0: must be finite and > 0" in log.text()
-    machine.freeInstance()
+    machine.freeInstance()  # does nothing after fmi2Fatal (driver.FMU2Instance; the next test)
+
+
+# A child process that drives the machine as the test above does, holding a reference to the
+# slave's log queue (pythonfmu's pMessages_) so that nothing is freed whatever the driver does,
+# and prints its reference count after the refusal and after terminate() and freeInstance().
+REFUSED_MACHINE = """
+import gc, json, os, sys
+from grinding_contact.driver import Model
+model = Model(sys.argv[1])
+machine = model.new("machine")
+cls = sys.modules["SurfaceGrinder"].SurfaceGrinder
+queue = next(o for o in gc.get_objects() if type(o) is cls).log_queue
+machine.setupExperiment(startTime=0.0)
+model.set(machine, {"wheelheadMass": -1.0})
+machine.enterInitializationMode()
+out = {}
+try:
+    machine.exitInitializationMode()
+except Exception as e:
+    out["status"] = getattr(e, "status", repr(e))
+out["after the refusal"] = sys.getrefcount(queue)
+machine.terminate()
+machine.freeInstance()
+out["after terminate and freeInstance"] = sys.getrefcount(queue)
+try:
+    model.new("again")
+    out["a new instance"] = "instantiated"
+except Exception as e:
+    out["a new instance"] = type(e).__name__
+print(json.dumps(out), flush=True)
+os._exit(0)  # the queue is held, nothing to tear down: the counts are the result
+"""
+
+
+def test_after_the_machines_fmi2Fatal_the_driver_frees_nothing_so_pythonfmu_releases_nothing_twice(system):
+    """pythonfmu 0.7.0 releases the slave's Python objects when it returns fmi2Fatal
+    (handle_py_exception) and again in fmi2FreeInstance: a host that freed the refused machine
+    freed its log queue while the slave still held it, and the garbage collector crashed on it
+    later in the same process (tests/fmpy in one pytest process, docs/ROBUSTNESS.md). FMI 2.0
+    allows no call after fmi2Fatal; the driver (FMU2Instance) makes none, so the count of the
+    queue stays where the refusal left it. With the driver of before (fmpy's FMU2Slave) it fell
+    by one in fmi2FreeInstance (sys.getrefcount 3 -> 2, with the same two holders: the slave
+    and the child) and a new instance was made."""
+    import json
+    import subprocess
+
+    fmu = system[0].simulators["machine"].source
+    run = subprocess.run([sys.executable, "-c", REFUSED_MACHINE, str(fmu)], capture_output=True, text=True,
+                         timeout=120)
+    assert run.returncode == 0, run.stdout + run.stderr
+    out = json.loads(run.stdout.splitlines()[-1])
+    assert out["status"] == FMI_FATAL, out
+    assert out["after terminate and freeInstance"] == out["after the refusal"], out
+    assert out["a new instance"] == "AbandonedInstance", out
 
 
 def test_machine_refuses_a_step_that_is_not_a_whole_number_of_internal_steps(system):
@@ -268,28 +325,15 @@ def test_spark_in_and_spark_out_with_a_constant_contact_stiffness_are_geometric_
     k_c = 1.2e9
     path = structure.path.parent / "machine_alone.xml"
     path.write_text(MACHINE_ALONE.format(k_c=k_c))
-    cosim.check_structure(cosim.read_structure(path))
     extra = ("machine.Fn", "machine.ae", "machine.machineDeflection", "machine.tablePosition", "machine.passNumber")
-    # Both runs in a child process: a second libcosim execution of the pythonfmu machine in
-    # the pytest process corrupted its heap (a segfault in the interpreter's final garbage
-    # collection after every test had passed, 2 runs in 3, with no GrindingContact in this
-    # system; docs/ROBUSTNESS.md).
-    out = path.parent / "machine_alone.npz"
-    child = f"""
-import sys; sys.path.insert(0, {str(ROOT / "machine")!r})
-import numpy as np, cosim
-s = cosim.read_structure({str(path)!r}); v = cosim.check_structure(s); stop = cosim.program_duration(s, v)
-extra = {extra!r}
-a, b = cosim.run_libcosim(s, stop, extra), cosim.run_fmpy(s, stop, extra)
-np.savez({str(out)!r}, **{{"libcosim " + n: a[n] for n in extra}}, **{{"fmpy " + n: b[n] for n in extra}})
-import os; os._exit(0)  # the results are saved: no interpreter teardown
-"""
-    import subprocess
-    run = subprocess.run([sys.executable, "-c", child], capture_output=True, text=True, timeout=600)
-    assert run.returncode == 0, run.stderr
-    with np.load(out) as saved:
-        series = {n: saved["libcosim " + n] for n in extra}
-        assert np.array_equal(series["machine.Fn"], saved["fmpy machine.Fn"])
+    # In the pytest process again: the heap damage that moved these runs to a child process
+    # on 2026-12-16 was the refusal test's fmi2FreeInstance after pythonfmu's fmi2Fatal, not
+    # these runs (docs/ROBUSTNESS.md).
+    alone = cosim.read_structure(path)
+    variables = cosim.check_structure(alone)
+    stop = cosim.program_duration(alone, variables)
+    series = cosim.run_libcosim(alone, stop, extra)
+    assert np.array_equal(series["machine.Fn"], cosim.run_fmpy(alone, stop, extra)["machine.Fn"])
     k_m, k_g, a = value("machineStiffness"), force_model(value).grinding_stiffness, value("infeedDepth")
     q = analysis.spark_out_ratio_constant(k_c, k_m, k_g)
     length = value("workpieceLength")
