@@ -110,7 +110,7 @@ pub struct SinteringRequest<'a> {
 }
 
 /// The sintered body.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Packing {
     /// Centres of the kept elements (signed distance <= 0) [m], sorted by (z, y, x).
     pub positions: Vec<Vector3<f64>>,
