@@ -208,12 +208,6 @@ impl<'a> Reader<'a> {
     pub(crate) fn f64(&mut self) -> Option<f64> {
         Some(f64::from_le_bytes(self.take(8)?.try_into().ok()?))
     }
-    /// The bytes not read yet, all of them read.
-    pub(crate) fn rest(&mut self) -> &'a [u8] {
-        let s = &self.bytes[self.at..];
-        self.at = self.bytes.len();
-        s
-    }
     /// Whether every byte has been read.
     pub(crate) fn at_end(&self) -> bool {
         self.at == self.bytes.len()
