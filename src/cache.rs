@@ -125,106 +125,6 @@ pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
-/// The start of an entry's bytes: `magic`, `format` (u32), the key's length (u32) and the
-/// key; the entry's data follows, then [`seal_entry`].
-pub(crate) fn begin_entry(magic: &[u8; 8], format: u32, key: &str, capacity: usize) -> Vec<u8> {
-    let mut out = Vec::with_capacity(16 + key.len() + capacity + 8);
-    out.extend_from_slice(magic);
-    out.extend_from_slice(&format.to_le_bytes());
-    out.extend_from_slice(&(key.len() as u32).to_le_bytes());
-    out.extend_from_slice(key.as_bytes());
-    out
-}
-
-/// Appends the FNV-1a 64 checksum of everything before it: the entry is complete.
-pub(crate) fn seal_entry(mut out: Vec<u8>) -> Vec<u8> {
-    let sum = fnv1a64(&out);
-    out.extend_from_slice(&sum.to_le_bytes());
-    out
-}
-
-/// A reader of the data of an entry made by [`begin_entry`] and [`seal_entry`], if its
-/// checksum, magic, format and key are those given; the checksum is not part of the data.
-pub(crate) fn open_entry<'a>(bytes: &'a [u8], magic: &[u8; 8], format: u32, key: &str) -> Option<Reader<'a>> {
-    if bytes.len() < 8 + 8 {
-        return None;
-    }
-    let (body, sum) = bytes.split_at(bytes.len() - 8);
-    if fnv1a64(body) != u64::from_le_bytes(sum.try_into().ok()?) {
-        return None;
-    }
-    let mut r = Reader::new(body);
-    if r.take(8)? != magic || r.u32()? != format {
-        return None;
-    }
-    let key_length = r.u32()? as usize;
-    if r.take(key_length)? != key.as_bytes() {
-        return None;
-    }
-    Some(r)
-}
-
-/// FNV-1a, 128 bits, fed piece by piece: the hash that names the inputs of a built wheel in
-/// its key (an accidental collision of two bodies is then out of reach).
-pub(crate) struct Fnv1a128(pub(crate) u128);
-
-impl Default for Fnv1a128 {
-    fn default() -> Self {
-        Self(0x6c62_272e_07bb_0142_62b8_2175_6295_c58d)
-    }
-}
-
-impl Fnv1a128 {
-    pub(crate) fn feed(&mut self, bytes: &[u8]) {
-        for b in bytes {
-            self.0 ^= u128::from(*b);
-            self.0 = self.0.wrapping_mul(0x0000_0000_0100_0000_0000_0000_0000_013b);
-        }
-    }
-}
-
-/// Reads along a byte slice; every read checks the length.
-pub(crate) struct Reader<'a> {
-    bytes: &'a [u8],
-    at: usize,
-}
-
-impl<'a> Reader<'a> {
-    pub(crate) fn new(bytes: &'a [u8]) -> Self {
-        Self { bytes, at: 0 }
-    }
-    pub(crate) fn take(&mut self, n: usize) -> Option<&'a [u8]> {
-        let end = self.at.checked_add(n)?;
-        let s = self.bytes.get(self.at..end)?;
-        self.at = end;
-        Some(s)
-    }
-    pub(crate) fn u32(&mut self) -> Option<u32> {
-        Some(u32::from_le_bytes(self.take(4)?.try_into().ok()?))
-    }
-    pub(crate) fn u64(&mut self) -> Option<u64> {
-        Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
-    }
-    pub(crate) fn f64(&mut self) -> Option<f64> {
-        Some(f64::from_le_bytes(self.take(8)?.try_into().ok()?))
-    }
-    /// Whether every byte has been read.
-    pub(crate) fn at_end(&self) -> bool {
-        self.at == self.bytes.len()
-    }
-}
-
-/// The bytes of the regular file `path` if it has `expected` bytes (when given) and at most
-/// [`LARGEST_ENTRY`]: a stray, huge or special file (a FIFO) is not read.
-pub(crate) fn read_entry(path: &Path, expected: Option<u64>) -> Option<Vec<u8>> {
-    let meta = std::fs::metadata(path).ok()?;
-    let fits = meta.is_file() && meta.len() <= LARGEST_ENTRY && expected.is_none_or(|n| meta.len() == n);
-    if !fits {
-        return None;
-    }
-    std::fs::read(path).ok()
-}
-
 /// The file of the entry of `key` in `directory`.
 pub(crate) fn entry_path<E: Entry>(directory: &Path, key: &str) -> PathBuf {
     directory.join(format!("{:016x}.{}", fnv1a64(key.as_bytes()), E::EXTENSION))
@@ -266,7 +166,7 @@ pub(crate) fn decode<E: Entry>(bytes: &[u8], key: &str) -> Option<E> {
 /// The payload stored under `key` in `directory`, if its file is a regular one of at most
 /// `largest` bytes (and [`LARGEST_ENTRY`]) holding a good entry: a stray, huge or special
 /// file (a FIFO) is not read. A read refreshes the file's modification time, so that
-/// the entries in use are the last to be trimmed.
+/// [`trim`] removes the entries in use last.
 pub(crate) fn load<E: Entry>(directory: &Path, key: &str, largest: u64) -> Option<E> {
     let path = entry_path::<E>(directory, key);
     let limit = largest.min(LARGEST_ENTRY);
@@ -298,7 +198,7 @@ pub(crate) fn store<E: Entry>(directory: &Path, key: &str, payload: &E) -> std::
 /// Writes `bytes` to `path` in `directory` (created if missing) through a temporary file in
 /// the same directory renamed into place, so that a reader sees the whole file or none. A
 /// failure leaves the directory as it was.
-pub(crate) fn write_atomically(directory: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+fn write_atomically(directory: &Path, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::create_dir_all(directory)?;
     // The process and a random number, so that concurrent writers never share a temporary
     // file: not the thread's id, which every copy of the library a host loads counts from 1
@@ -319,6 +219,33 @@ pub(crate) fn write_atomically(directory: &Path, path: &Path, bytes: &[u8]) -> s
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Removes the oldest entries of kind `E` (by modification time) of `directory` until they
+/// take at most `limit` bytes. Entries another process removes meanwhile are skipped.
+pub(crate) fn trim<E: Entry>(directory: &Path, limit: u64) {
+    let Ok(listing) = std::fs::read_dir(directory) else { return };
+    let mut entries: Vec<(SystemTime, u64, PathBuf)> = listing
+        .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == E::EXTENSION))
+        .filter_map(|e| {
+            let meta = e.metadata().ok()?;
+            Some((meta.modified().ok()?, meta.len(), e.path()))
+        })
+        .collect();
+    let mut total: u64 = entries.iter().map(|e| e.1).sum();
+    if total <= limit {
+        return;
+    }
+    entries.sort();
+    for (_, size, path) in entries {
+        if total <= limit {
+            break;
+        }
+        if std::fs::remove_file(&path).is_ok() {
+            total = total.saturating_sub(size);
+        }
+    }
 }
 
 /// Whether `name` is a temporary file of [`write_atomically`] for an entry of this cache:

@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use crate::error::Result;
 
 /// Displacement of every candidate's peak under a unit load on one grit.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GritColumn {
     /// Under a unit normal force on the grit's peak (1 N towards the wheel, -y) [m/N].
     pub normal: Vec<Vector3<f64>>,

@@ -1,7 +1,8 @@
-//! A cache on disk of what a wheel's factorisation gives (issue 11): the spun state, the
-//! window grits' compliance columns and the factor's figures. With it, a study that
-//! re-instantiates the same ensemble pays for its factorisations only the first time; the
-//! body and the dressing are rebuilt from the (cached) packing, which costs milliseconds.
+//! The built wheels in the disk cache (`.gcmodel`, in the store of `crate::cache`): what a
+//! wheel's factorisation gives, the spun state, the window grits' compliance columns and the
+//! factor's figures. With it, a study that re-instantiates the same ensemble pays for its
+//! factorisations only the first time; the body and the dressing are rebuilt from the
+//! (cached) packing, which costs milliseconds.
 //!
 //! An entry is keyed by everything those products depend on:
 //! - what they are computed from: a 128-bit hash of the bits of the arguments of the
@@ -19,49 +20,30 @@
 //! - the processor's vector extensions, which the factorisation's kernels choose at run time
 //!   (another choice may round differently).
 //!
-//! The file name is a 64-bit hash of the key text; the text is stored in the entry and
-//! compared on reading. An entry that is truncated, corrupt (checksum), of another format,
-//! of another key or whose sizes do not match the wheel it is read for is ignored and
-//! rewritten. Entries are written atomically (`write_atomically`) beside the packings.
+//! An entry whose sizes do not match the wheel it is read for is refused like any bad entry
+//! and rewritten; a file larger than the wheel's entry can be is not read.
 //!
 //! The cache of built wheels is bounded: after a write, its oldest entries (by modification
 //! time; a read refreshes it) are removed until they take at most [`MODEL_CACHE_LIMIT`]
-//! bytes (the packings, 0.5-1 MB per seed, are not counted), and temporary files of
+//! bytes (the packings, 0.6-1.1 MB per seed, are not counted), and temporary files of
 //! interrupted writes older than an hour go.
-//!
-//! Layout (little-endian): magic `GCMODEL\0`, format u32, key length u32, key bytes; the
-//! factor's figures (free DOFs, matrix entries, factor entries, factor bytes as u64, the
-//! ordering as u32, the assembly, symbolic and numeric seconds as f64); the spun state (u64
-//! count, f64 each); the columns (u64 count m, then per column m normal and m tangential
-//! vectors of 3 f64); FNV-1a 64 checksum of everything before it.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 use crate::body::{Beam, BeamMaterial, Body};
-use crate::cache::{
-    begin_entry, fnv1a64, open_entry, read_entry, remove_stale_temporaries, seal_entry, write_atomically,
-    Fnv1a128,
-};
+use crate::cache::{self, Entry};
 use crate::contact::GritColumn;
 use crate::dressing::Grit;
-use crate::solvers::{FactorStatistics, Ordering};
-
-/// Version of the file layout.
-const FORMAT: u32 = 1;
-
-const MAGIC: &[u8; 8] = b"GCMODEL\0";
-
-/// File extension of an entry.
-const EXTENSION: &str = "gcmodel";
+use crate::solvers::FactorStatistics;
 
 /// Largest total size of the entries of one cache directory [bytes] (about 2,000 wheels of
 /// A46I8V at about 1 MB each, or 1,000 of A60K7V at about 2 MB).
 pub(crate) const MODEL_CACHE_LIMIT: u64 = 2 << 30;
 
 /// What a wheel's factorisation gives that its balanced states need.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct FactorProducts {
     /// Figures of the factorisation made when the entry was written.
     pub statistics: FactorStatistics,
@@ -69,6 +51,40 @@ pub(crate) struct FactorProducts {
     pub spin: Vec<f64>,
     /// Compliance column of every window grit.
     pub columns: Vec<GritColumn>,
+}
+
+impl Entry for FactorProducts {
+    const MAGIC: [u8; 8] = *b"GCMODEL\0";
+    const FORMAT: u32 = 2;
+    const EXTENSION: &'static str = "gcmodel";
+}
+
+impl FactorProducts {
+    /// Whether these are the products of a wheel of `dofs` DOFs and `window` window grits.
+    fn fit(&self, dofs: usize, window: usize) -> bool {
+        self.spin.len() == dofs
+            && self.columns.len() == window
+            && self.columns.iter().all(|c| c.normal.len() == window && c.tangential.len() == window)
+    }
+}
+
+/// FNV-1a, 128 bits, fed piece by piece: the hash that names the inputs of a built wheel in
+/// its key (an accidental collision of two bodies is then out of reach).
+struct Fnv1a128(u128);
+
+impl Default for Fnv1a128 {
+    fn default() -> Self {
+        Self(0x6c62_272e_07bb_0142_62b8_2175_6295_c58d)
+    }
+}
+
+impl Fnv1a128 {
+    fn feed(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 ^= u128::from(*b);
+            self.0 = self.0.wrapping_mul(0x0000_0000_0100_0000_0000_0000_0000_013b);
+        }
+    }
 }
 
 /// The processor's vector extensions that the factorisation's kernels may use: those that
@@ -154,162 +170,55 @@ fn inputs_hash(body: &Body, window: &[&Grit], centrifugal: &[f64]) -> u128 {
 /// (see the module doc).
 pub(crate) fn key(body: &Body, window: &[&Grit], centrifugal: &[f64]) -> String {
     format!(
-        "grinding-contact {} wheel model {FORMAT}; build {}; {}; inputs {:032x}",
+        "grinding-contact {} wheel model {}; build {}; {}; inputs {:032x}",
         env!("CARGO_PKG_VERSION"),
+        FactorProducts::FORMAT,
         env!("GC_SOURCE_HASH"),
         vector_extensions(),
         inputs_hash(body, window, centrifugal),
     )
 }
 
-/// The entry's path for a key.
-fn entry_path(directory: &Path, key: &str) -> PathBuf {
-    directory.join(format!("{:016x}.{EXTENSION}", fnv1a64(key.as_bytes())))
-}
-
-fn ordering_code(ordering: Ordering) -> u32 {
-    match ordering {
-        Ordering::MinimumDegree => 0,
-        Ordering::MinimumDegreeReversed => 1,
-    }
-}
-
-/// The bytes of an entry.
-pub(crate) fn encode(key: &str, products: &FactorProducts) -> Vec<u8> {
-    let m = products.columns.len();
-    let mut out = begin_entry(MAGIC, FORMAT, key, 80 + 8 * products.spin.len() + 48 * m * m);
-    let s = &products.statistics;
-    for n in [s.free_dofs, s.matrix_nonzeros, s.factor_nonzeros, s.factor_bytes] {
-        out.extend_from_slice(&(n as u64).to_le_bytes());
-    }
-    out.extend_from_slice(&ordering_code(s.ordering).to_le_bytes());
-    for x in [s.assembly_seconds, s.symbolic_seconds, s.numeric_seconds] {
-        out.extend_from_slice(&x.to_le_bytes());
-    }
-    out.extend_from_slice(&(products.spin.len() as u64).to_le_bytes());
-    for x in &products.spin {
-        out.extend_from_slice(&x.to_le_bytes());
-    }
-    out.extend_from_slice(&(m as u64).to_le_bytes());
-    for column in &products.columns {
-        for v in column.normal.iter().chain(&column.tangential) {
-            for c in [v.x, v.y, v.z] {
-                out.extend_from_slice(&c.to_le_bytes());
-            }
-        }
-    }
-    seal_entry(out)
-}
-
-/// The products of an entry's bytes, if they are a whole, uncorrupted entry of this format
-/// for exactly `key`, with `dofs` entries of the spun state and `window` columns.
-pub(crate) fn decode(bytes: &[u8], key: &str, dofs: usize, window: usize) -> Option<FactorProducts> {
-    let mut r = open_entry(bytes, MAGIC, FORMAT, key)?;
-    let mut count = || r.u64().and_then(|x| usize::try_from(x).ok());
-    let (free_dofs, matrix_nonzeros, factor_nonzeros, factor_bytes) =
-        (count()?, count()?, count()?, count()?);
-    let ordering = match r.u32()? {
-        0 => Ordering::MinimumDegree,
-        1 => Ordering::MinimumDegreeReversed,
-        _ => return None,
-    };
-    let (assembly_seconds, symbolic_seconds, numeric_seconds) = (r.f64()?, r.f64()?, r.f64()?);
-    let statistics = FactorStatistics {
-        free_dofs,
-        matrix_nonzeros,
-        factor_nonzeros,
-        factor_bytes,
-        ordering,
-        assembly_seconds,
-        symbolic_seconds,
-        numeric_seconds,
-    };
-    if usize::try_from(r.u64()?).ok()? != dofs {
-        return None;
-    }
-    let mut spin = Vec::with_capacity(dofs);
-    for _ in 0..dofs {
-        spin.push(r.f64()?);
-    }
-    if usize::try_from(r.u64()?).ok()? != window {
-        return None;
-    }
-    // The sizes were checked against the wheel's, so the allocation is bounded by it.
-    let mut vector = || Some(Vector3::new(r.f64()?, r.f64()?, r.f64()?));
-    let mut columns = Vec::with_capacity(window);
-    for _ in 0..window {
-        let normal = (0..window).map(|_| vector()).collect::<Option<Vec<_>>>()?;
-        let tangential = (0..window).map(|_| vector()).collect::<Option<Vec<_>>>()?;
-        columns.push(GritColumn { normal, tangential });
-    }
-    if !r.at_end() {
-        return None;
-    }
-    Some(FactorProducts { statistics, spin, columns })
-}
-
-/// The size of an entry of `key` with `dofs` entries of the spun state and `window` columns.
-fn entry_size(key: &str, dofs: usize, window: usize) -> u64 {
-    let header = 8 + 4 + 4 + key.len() as u64;
-    let statistics = 4 * 8 + 4 + 3 * 8;
-    let spin = 8 + 8 * dofs as u64;
-    let columns = 8 + 2 * 24 * (window as u64) * (window as u64);
-    header + statistics + spin + columns + 8
+/// The most bytes an entry of `key` for `dofs` DOFs and `window` window grits can take (a
+/// varint takes at most 10): a larger file is not read.
+fn largest_entry(key: &str, dofs: usize, window: usize) -> u64 {
+    const VARINT: u64 = 10;
+    let (key, dofs, window) = (key.len() as u64, dofs as u64, window as u64);
+    let statistics = 5 * VARINT + 3 * 8;
+    let columns = VARINT + window * 2 * (VARINT + 24 * window);
+    8 + 4 + VARINT + key + statistics + VARINT + 8 * dofs + columns + 8
 }
 
 /// The cached products of `key` in `directory` for a wheel of `dofs` DOFs and `window`
-/// window grits, if there is a good entry (its modification time is then refreshed, so that
-/// the entries in use are the last to go). A file of another size is not read.
+/// window grits, if there is a good entry of those sizes (a read refreshes its modification
+/// time, so that the entries in use are the last to go).
 pub(crate) fn load(directory: &Path, key: &str, dofs: usize, window: usize) -> Option<FactorProducts> {
-    let path = entry_path(directory, key);
-    let bytes = read_entry(&path, Some(entry_size(key, dofs, window)))?;
-    let products = decode(&bytes, key, dofs, window)?;
-    if let Ok(file) = std::fs::File::options().append(true).open(&path) {
-        let _ = file.set_modified(std::time::SystemTime::now());
-    }
-    Some(products)
+    cache::load::<FactorProducts>(directory, key, largest_entry(key, dofs, window))
+        .filter(|p| p.fit(dofs, window))
 }
 
 /// Stores the products under `key`, then trims the directory's entries of built wheels to
-/// [`MODEL_CACHE_LIMIT`] and removes stale temporary files. A failure leaves the cache as it was and is returned; callers may
-/// ignore it (the wheel is good either way).
+/// [`MODEL_CACHE_LIMIT`] and removes stale temporary files. A failure leaves the cache as it
+/// was and is returned; callers may ignore it (the wheel is good either way).
 pub(crate) fn store(directory: &Path, key: &str, products: &FactorProducts) -> std::io::Result<()> {
-    write_atomically(directory, &entry_path(directory, key), &encode(key, products))?;
-    trim(directory, MODEL_CACHE_LIMIT);
-    remove_stale_temporaries(directory);
+    cache::store(directory, key, products)?;
+    cache::trim::<FactorProducts>(directory, MODEL_CACHE_LIMIT);
+    cache::remove_stale_temporaries(directory);
     Ok(())
-}
-
-/// Removes the oldest entries (by modification time) of `directory` until theirs take at
-/// most `limit` bytes. Entries another process removes meanwhile are skipped.
-fn trim(directory: &Path, limit: u64) {
-    let Ok(listing) = std::fs::read_dir(directory) else { return };
-    let mut entries: Vec<(std::time::SystemTime, u64, PathBuf)> = listing
-        .flatten()
-        .filter(|e| e.path().extension().is_some_and(|x| x == EXTENSION))
-        .filter_map(|e| {
-            let meta = e.metadata().ok()?;
-            Some((meta.modified().ok()?, meta.len(), e.path()))
-        })
-        .collect();
-    let mut total: u64 = entries.iter().map(|e| e.1).sum();
-    if total <= limit {
-        return;
-    }
-    entries.sort();
-    for (_, size, path) in entries {
-        if total <= limit {
-            break;
-        }
-        if std::fs::remove_file(&path).is_ok() {
-            total = total.saturating_sub(size);
-        }
-    }
 }
 
 #[cfg(test)]
 mod tests {
+    use nalgebra::Vector3;
+
     use super::*;
+    use crate::cache::{encode, entry_path};
+    use crate::solvers::Ordering;
+
+    /// What [`load`] serves of an entry's bytes.
+    fn decode(bytes: &[u8], key: &str, dofs: usize, window: usize) -> Option<FactorProducts> {
+        cache::decode::<FactorProducts>(bytes, key).filter(|p| p.fit(dofs, window))
+    }
 
     fn sample() -> FactorProducts {
         let v = |a: f64| Vector3::new(a, -2.0 * a, 1e-9 * a);
@@ -337,13 +246,13 @@ mod tests {
     #[test]
     fn an_entry_reads_back_bit_for_bit() {
         let p = sample();
-        assert_eq!(decode(&encode("k", &p), "k", 18, 2), Some(p));
+        assert_eq!(decode(&encode("k", &p).unwrap(), "k", 18, 2), Some(p));
     }
 
     #[test]
     fn bad_entries_are_ignored_never_misread() {
         let p = sample();
-        let bytes = encode("key A", &p);
+        let bytes = encode("key A", &p).unwrap();
         // Another key, other sizes, every truncation, every single flipped byte.
         assert_eq!(decode(&bytes, "key B", 18, 2), None);
         assert_eq!(decode(&bytes, "key A", 12, 2), None);
@@ -356,6 +265,30 @@ mod tests {
             b[i] ^= 0x5a;
             assert_eq!(decode(&b, "key A", 18, 2), None, "byte {i} flipped");
         }
+    }
+
+    #[test]
+    fn an_entry_of_other_sizes_is_not_served_and_the_size_bound_admits_every_entry() {
+        let dir = std::env::temp_dir().join(format!("gc-model-cache-sizes-test-{}", std::process::id()));
+        let p = sample();
+        store(&dir, "k", &p).unwrap();
+        assert_eq!(load(&dir, "k", 12, 2), None);
+        assert_eq!(load(&dir, "k", 18, 1), None);
+        let mut ragged = p.clone();
+        ragged.columns[1].tangential.pop();
+        store(&dir, "k", &ragged).unwrap();
+        assert_eq!(load(&dir, "k", 18, 2), None, "a column of another length");
+        store(&dir, "k", &p).unwrap();
+        assert_eq!(load(&dir, "k", 18, 2), Some(p.clone()));
+        std::fs::remove_dir_all(&dir).unwrap();
+        // Every count at its largest varint: the bound still holds.
+        let mut large = p;
+        large.statistics.free_dofs = usize::MAX;
+        large.statistics.matrix_nonzeros = usize::MAX;
+        large.statistics.factor_nonzeros = usize::MAX;
+        large.statistics.factor_bytes = usize::MAX;
+        let key = "k".repeat(300);
+        assert!(encode(&key, &large).unwrap().len() as u64 <= largest_entry(&key, 18, 2));
     }
 
     #[test]
@@ -430,18 +363,21 @@ mod tests {
     fn the_directory_is_trimmed_oldest_first() {
         let dir = std::env::temp_dir().join(format!("gc-model-cache-test-{}", std::process::id()));
         let p = sample();
-        let size = encode("key 0", &p).len() as u64;
+        let size = encode("key 0", &p).unwrap().len() as u64;
         for k in 0..4 {
             store(&dir, &format!("key {k}"), &p).unwrap();
             // Distinct modification times, oldest first.
-            let file =
-                std::fs::File::options().append(true).open(entry_path(&dir, &format!("key {k}"))).unwrap();
+            let file = std::fs::File::options()
+                .append(true)
+                .open(entry_path::<FactorProducts>(&dir, &format!("key {k}")))
+                .unwrap();
             file.set_modified(std::time::UNIX_EPOCH + std::time::Duration::from_secs(1_000 + k)).unwrap();
         }
         // Reading key 0 makes it the newest.
         assert_eq!(load(&dir, "key 0", 18, 2), Some(p.clone()));
-        trim(&dir, 2 * size);
-        let left: Vec<bool> = (0..4).map(|k| entry_path(&dir, &format!("key {k}")).exists()).collect();
+        cache::trim::<FactorProducts>(&dir, 2 * size);
+        let left: Vec<bool> =
+            (0..4).map(|k| entry_path::<FactorProducts>(&dir, &format!("key {k}")).exists()).collect();
         assert_eq!(left, [true, false, false, true]);
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -31,7 +31,7 @@ use crate::body::{Body, DOFS_PER_ELEMENT};
 use crate::error::{Error, Result};
 
 /// Fill-reducing ordering of the factorisation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Ordering {
     /// faer's approximate minimum degree on the element graph (6 x 6 blocks), each element's
     /// DOFs kept together, the elements numbered in body order.
@@ -42,7 +42,7 @@ pub enum Ordering {
 }
 
 /// Size and cost of the factorisation, for reporting.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FactorStatistics {
     /// Degrees of freedom left after eliminating the clamped elements.
     pub free_dofs: usize,
