@@ -9,8 +9,9 @@
 //! [`contact`] (grit-workpiece law and detection), [`solvers`] (static and explicit
 //! equilibrium), [`pipeline`] (one wheel through the stages: build, solve, summarise), [`model`] (the ensemble of
 //! random wheels: the entry point of the CLI and the FMU), [`validation`] (the paper's
-//! cases), [`wheel_defaults`] (the per-wheel parameters a designation implies), [`report`] and `baselines` (the validation table). `cache` holds what the disk
-//! cache of packings and built wheels shares (its location, atomic writes, checked reads).
+//! cases), [`wheel_defaults`] (the per-wheel parameters a designation implies), [`report`] and `baselines` (the validation table). `cache` is the disk
+//! cache's one store for packings, built wheels and response maps (its location, the entries'
+//! envelope, atomic writes, checked reads).
 //! SI units throughout; conversions live in [`units`].
 //!
 //! The public API is what the CLI, the FMU (through the variable table of
