@@ -354,6 +354,7 @@ impl WheelModel {
             parameters.contact.damping,
         )?
         .balance(&settings)?;
+        let state = self.within_guard(&settings, state)?;
         let stiffness = self.solve_case(parameters, case)?.contact_stiffness;
         Ok((WheelResult::from_equilibrium(state, stiffness, self.slice.width), outcome))
     }
@@ -394,6 +395,13 @@ impl WheelModel {
             Some(forces) => solver.balance_from(settings, forces)?,
             None => solver.balance(settings)?.0,
         };
+        self.within_guard(settings, state)
+    }
+
+    /// `state` if none of its contacts lies in the window's guards, else the load's error:
+    /// beyond them the grits that would touch are not candidates, so the state is not the
+    /// wheel's (both solvers).
+    fn within_guard(&self, settings: &ContactSettings, state: Equilibrium) -> Result<Equilibrium> {
         let guard = WINDOW_HALF_LENGTH - WINDOW_GUARD;
         if let Some(c) = state.contacts.iter().find(|c| c.z.abs() > guard) {
             return Err(NORMAL_FORCE.error(
