@@ -23,9 +23,9 @@ WHEELS = 1
 
 def release_binary(name):
     """The release binary under $CARGO_TARGET_DIR or target/, built first if missing. The
-    whole workspace, as scripts/validate builds it: cargo unifies the features of the packages
-    it builds together, and only the fmu crate asks for serde_json's float_roundtrip, which
-    grindcontact needs to read the FMU outputs back exactly."""
+    whole workspace, as scripts/test builds it: cargo unifies the features of the packages it
+    builds together (the fmu and cli crates ask for serde_json's float_roundtrip, which
+    grindcontact needs to read the FMU outputs back exactly)."""
     path = validate_fmu.target_dir() / "release" / name
     if not path.is_file():
         subprocess.run(["cargo", "build", "--release", "--workspace"], cwd=ROOT, check=True)
