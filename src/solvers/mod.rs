@@ -4,7 +4,6 @@
 //! (`crate::body::beam`), so they converge to the same equilibrium.
 
 pub mod explicit;
-pub mod reduction;
 pub mod static_solver;
 
 pub use explicit::{ConstantLoad, ExplicitOutcome, ExplicitSettings, ExplicitSolver, ExternalLoad};

@@ -26,7 +26,6 @@ use faer::{Conj, Mat, Par, Side};
 
 use nalgebra::{DMatrix, Vector3};
 
-use super::reduction::{Clusters, Nodes};
 use super::{beam_stiffnesses, check_dof_vector, check_no_floating, BeamNetwork};
 use crate::body::{Body, DOFS_PER_ELEMENT};
 use crate::error::{Error, Result};
@@ -67,9 +66,8 @@ pub struct FactorStatistics {
 #[derive(Debug)]
 pub struct StaticSolver {
     dofs: usize,
-    /// Each element's node in the reduced system (its own, its cluster's, or none when
-    /// clamped); node k holds the reduced DOFs 6 k .. 6 k + 6.
-    nodes: Nodes,
+    /// For each DOF, its index in the reduced system (`usize::MAX` when clamped).
+    reduced_index: Vec<usize>,
     symbolic: SymbolicCholesky<usize>,
     factor: Vec<f64>,
     network: BeamNetwork,
@@ -91,30 +89,27 @@ impl StaticSolver {
     /// [`StaticSolver::new`] with the DOFs of the elements `window` (body numbering, free,
     /// each once) ordered last, so that [`StaticSolver::window_compliance`] can be used.
     pub fn with_window(body: &Body, window: &[usize]) -> Result<Self> {
-        Self::with_clusters(body, window, None)
-    }
-
-    /// [`StaticSolver::with_window`] with the elements of each cluster of `clusters` moving as
-    /// one rigid body (`solvers::reduction`; `None`: every free element its own node). The
-    /// window elements must be in no cluster. Displacements are returned for every element
-    /// (a clustered one's from its cluster's rigid motion).
-    pub fn with_clusters(body: &Body, window: &[usize], clusters: Option<&Clusters>) -> Result<Self> {
         let start = Instant::now();
         let network = BeamNetwork::new(body)?;
         check_no_floating(body)?;
         let n = body.len();
-        // Reduced numbering: the nodes in body order of their first element.
-        let nodes = Nodes::new(body, clusters)?;
-        let reduced_element = &nodes.node;
-        let free = nodes.count;
+        // Reduced element numbering: the unclamped elements in body order.
+        let mut reduced_element = vec![usize::MAX; n];
+        let mut free = 0usize;
+        for (i, &clamped) in body.clamped.iter().enumerate() {
+            if !clamped {
+                reduced_element[i] = free;
+                free += 1;
+            }
+        }
         if free == 0 {
             return Err(Error::Solver("every element is clamped: nothing to solve".into()));
         }
-        // Block sparsity: each node couples with itself and its free neighbours.
+        // Block sparsity: each free element couples with itself and its free neighbours.
         let mut neighbours: Vec<Vec<usize>> = (0..free).map(|j| vec![j]).collect();
         for beam in &body.beams {
             let (ra, rb) = (reduced_element[beam.a as usize], reduced_element[beam.b as usize]);
-            if ra != usize::MAX && rb != usize::MAX && ra != rb {
+            if ra != usize::MAX && rb != usize::MAX {
                 neighbours[ra].push(rb);
                 neighbours[rb].push(ra);
             }
@@ -139,11 +134,6 @@ impl StaticSolver {
         let mut values = vec![0.0f64; row_idx.len()];
         for stiffness in beam_stiffnesses(body) {
             let (ends, k) = stiffness?;
-            if reduced_element[ends[0]] == reduced_element[ends[1]] {
-                // Both ends in one cluster (or both clamped): the beam does not deform.
-                continue;
-            }
-            let k = nodes.transform(ends, k);
             for (beta, &col_element) in ends.iter().enumerate() {
                 let rc = reduced_element[col_element];
                 if rc == usize::MAX {
@@ -173,10 +163,7 @@ impl StaticSolver {
         let pattern =
             SymbolicSparseColMatRef::new_checked(reduced_dofs, reduced_dofs, &col_ptr, None, &row_idx);
         let symbolic_error = |e| Error::Solver(format!("symbolic factorisation failed: {e:?}"));
-        let window_elements = window_elements(window, reduced_element)?;
-        if let Some(&element) = window.iter().find(|&&e| nodes.arm[e].is_some()) {
-            return Err(Error::out_of_range("window_element", element as f64, "an element in no cluster"));
-        }
+        let window_elements = window_elements(window, &reduced_element)?;
         let window_dofs: Vec<usize> = window_elements.iter().flat_map(|&r| d * r..d * r + d).collect();
         // Every bonded pair of elements couples all 6 x 6 of their DOFs, so the scalar graph is
         // the element graph with each node repeated six times: an ordering of the elements, each
@@ -237,6 +224,14 @@ impl StaticSolver {
             .map_err(|e| Error::Solver(format!("singular or indefinite stiffness matrix: {e:?}")))?;
         let numeric_seconds = start.elapsed().as_secs_f64();
 
+        let mut reduced_index = vec![usize::MAX; d * n];
+        for (element, &r) in reduced_element.iter().enumerate() {
+            if r != usize::MAX {
+                for p in 0..d {
+                    reduced_index[d * element + p] = d * r + p;
+                }
+            }
+        }
         let statistics = FactorStatistics {
             free_dofs: reduced_dofs,
             matrix_nonzeros: values.len(),
@@ -250,7 +245,7 @@ impl StaticSolver {
         let window_factor = trailing_block(&symbolic, &factor, &window_dofs)?;
         Ok(Self {
             dofs: d * n,
-            nodes,
+            reduced_index,
             symbolic,
             factor,
             network,
@@ -322,9 +317,10 @@ impl StaticSolver {
         let reduced_dofs = self.statistics.free_dofs;
         let mut rhs = Mat::<f64>::zeros(reduced_dofs, forces.len());
         for (column, f) in forces.iter().enumerate() {
-            let reduced = self.reduce(f);
-            for (r, value) in reduced.into_iter().enumerate() {
-                rhs[(r, column)] = value;
+            for (dof, &r) in self.reduced_index.iter().enumerate() {
+                if r != usize::MAX {
+                    rhs[(r, column)] = f[dof];
+                }
             }
         }
         let par = Par::Seq;
@@ -338,16 +334,10 @@ impl StaticSolver {
         );
         let mut out = Vec::with_capacity(forces.len());
         for column in 0..forces.len() {
-            let d = DOFS_PER_ELEMENT;
             let mut u = vec![0.0; self.dofs];
-            let mut node_u = [0.0; DOFS_PER_ELEMENT];
-            for (element, &node) in self.nodes.node.iter().enumerate() {
-                if node != usize::MAX {
-                    for (p, value) in node_u.iter_mut().enumerate() {
-                        *value = rhs[(d * node + p, column)];
-                    }
-                    u[d * element..d * element + d]
-                        .copy_from_slice(&self.nodes.displacement(element, &node_u));
+            for (dof, &r) in self.reduced_index.iter().enumerate() {
+                if r != usize::MAX {
+                    u[dof] = rhs[(r, column)];
                 }
             }
             out.push(u);
@@ -363,35 +353,18 @@ impl StaticSolver {
         Ok(out)
     }
 
-    /// Relative residual ‖T^T (K u − f)‖ / ‖T^T f‖ over the reduced DOFs (without clusters,
-    /// the free DOFs; 0 when both vanish).
+    /// Relative residual ‖K u − f‖ / ‖f‖ over the free DOFs (0 when both vanish).
     pub fn relative_residual(&self, u: &[f64], forces: &[f64]) -> Result<f64> {
         check_dof_vector("forces_n", forces, self.dofs)?;
         let ku = self.stiffness_times(u)?;
-        let difference: Vec<f64> = ku.iter().zip(forces).map(|(k, f)| k - f).collect();
-        let (residual, load) = (self.reduce(&difference), self.reduce(forces));
-        let r2: f64 = residual.iter().map(|r| r * r).sum();
-        let f2: f64 = load.iter().map(|f| f * f).sum();
-        Ok(if f2 > 0.0 { (r2 / f2).sqrt() } else { r2.sqrt() })
-    }
-
-    /// T^T f: the reduced load of the element load `f` (6 per element; the clamped entries
-    /// dropped). An element that is its own node gives its entries as they are.
-    fn reduce(&self, f: &[f64]) -> Vec<f64> {
-        let d = DOFS_PER_ELEMENT;
-        let mut out = vec![0.0; self.statistics.free_dofs];
-        for (element, &node) in self.nodes.node.iter().enumerate() {
-            if node == usize::MAX {
-                continue;
-            }
-            let (from, to) = (&f[d * element..d * element + d], &mut out[d * node..d * node + d]);
-            if self.nodes.arm[element].is_none() {
-                to.copy_from_slice(from);
-            } else {
-                self.nodes.add_load(element, from, to);
+        let (mut r2, mut f2) = (0.0, 0.0);
+        for (dof, &r) in self.reduced_index.iter().enumerate() {
+            if r != usize::MAX {
+                r2 += (ku[dof] - forces[dof]).powi(2);
+                f2 += forces[dof] * forces[dof];
             }
         }
-        out
+        Ok(if f2 > 0.0 { (r2 / f2).sqrt() } else { r2.sqrt() })
     }
 }
 
