@@ -3,7 +3,7 @@
 //! (R_mu = 0.538 × mean radius, E = 175 GPa, ν = 0.2, element size 0.35 mm, 1854 kg/m³).
 
 use grinding_contact::body::{Beam, BeamMaterial, Body};
-use grinding_contact::solvers::{ConstantLoad, ExplicitSettings, ExplicitSolver, StaticSolver};
+use grinding_contact::solvers::{ConstantLoad, ExplicitSettings, ExplicitSolver, Precision, StaticSolver};
 use nalgebra::Vector3;
 use rand::Rng;
 use rand::SeedableRng;
@@ -172,7 +172,9 @@ fn static_solution_satisfies_k_u_equals_f_to_1e_9() {
 
 /// The compliance between top-face points from the factor's trailing block (the window
 /// elements ordered last) equals the responses of full solves, on a block large enough for a
-/// supernodal factor; and ordering a window last leaves every solve's answer as it was.
+/// supernodal factor (a double-precision factor: the single-precision one's trailing block is
+/// unrefined, compared with the double's in `solvers::factor`); and ordering a window last
+/// leaves every solve's answer as it was.
 #[test]
 fn window_compliance_of_a_lattice_block_equals_full_solves() {
     use grinding_contact::body::{add_offset_force, offset_displacement};
@@ -181,7 +183,7 @@ fn window_compliance_of_a_lattice_block_equals_full_solves() {
     let window: Vec<usize> =
         (0..body.len()).filter(|&i| body.positions[i].y > top - 0.3 * SPACING).step_by(3).collect();
     assert!(window.len() >= 20, "{} window elements", window.len());
-    let solver = StaticSolver::with_window(&body, &window).unwrap();
+    let solver = StaticSolver::with_window_in(&body, &window, Precision::Double).unwrap();
     let plain = StaticSolver::new(&body).unwrap();
     let offset = Vector3::new(0.1, 0.45, -0.05) * SPACING;
     let points: Vec<(usize, Vector3<f64>)> = window.iter().map(|&e| (e, offset)).collect();

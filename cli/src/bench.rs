@@ -30,6 +30,10 @@ pub struct WheelBench {
     /// The fill-reducing ordering that won.
     pub factor_ordering: String,
     pub factor_mib: f64,
+    /// The arithmetic of the factor ("Single" or "Double").
+    pub factor_precision: String,
+    /// The single-precision factor's error on the probe load, if one was made.
+    pub factor_probe_error: Option<f64>,
     pub free_dofs: usize,
     pub peak_rss_mib: f64,
     /// One static solve of the case's loads: the balanced state and the two states of the
@@ -123,6 +127,8 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
         factor_nonzeros: stats.factor_nonzeros,
         factor_ordering: format!("{:?}", stats.ordering),
         factor_mib: stats.factor_bytes as f64 / (1024.0 * 1024.0),
+        factor_precision: format!("{:?}", stats.precision),
+        factor_probe_error: stats.probe_error,
         free_dofs: stats.free_dofs,
         peak_rss_mib,
         equilibrium_cold_s,
@@ -156,8 +162,12 @@ pub fn print(b: &WheelBench) {
     println!("    spun state             {:8.3} s", t.spin_s);
     println!("    window compliance      {:8.3} s", t.window_s);
     println!(
-        "  factor                   {:8.1} MiB ({} entries, ordering {})",
-        b.factor_mib, b.factor_nonzeros, b.factor_ordering
+        "  factor                   {:8.1} MiB ({} entries, ordering {}, {} precision{})",
+        b.factor_mib,
+        b.factor_nonzeros,
+        b.factor_ordering,
+        b.factor_precision.to_lowercase(),
+        b.factor_probe_error.map(|e| format!(", probe error {e:.1e}")).unwrap_or_default()
     );
     println!("  peak resident memory     {:8.1} MiB (after the build)", b.peak_rss_mib);
     println!(

@@ -55,7 +55,7 @@ pub(crate) struct FactorProducts {
 
 impl Entry for FactorProducts {
     const MAGIC: [u8; 8] = *b"GCMODEL\0";
-    const FORMAT: u32 = 2;
+    const FORMAT: u32 = 3;
     const EXTENSION: &'static str = "gcmodel";
 }
 
@@ -184,7 +184,8 @@ pub(crate) fn key(body: &Body, window: &[&Grit], centrifugal: &[f64]) -> String 
 fn largest_entry(key: &str, dofs: usize, window: usize) -> u64 {
     const VARINT: u64 = 10;
     let (key, dofs, window) = (key.len() as u64, dofs as u64, window as u64);
-    let statistics = 5 * VARINT + 3 * 8;
+    // Four sizes, the ordering and the precision; the probe error (a tag and an f64); three times.
+    let statistics = 6 * VARINT + 1 + 8 + 3 * 8;
     let columns = VARINT + window * 2 * (VARINT + 24 * window);
     8 + 4 + VARINT + key + statistics + VARINT + 8 * dofs + columns + 8
 }
@@ -213,7 +214,7 @@ mod tests {
 
     use super::*;
     use crate::cache::{encode, entry_path};
-    use crate::solvers::Ordering;
+    use crate::solvers::{Ordering, Precision};
 
     /// What [`load`] serves of an entry's bytes.
     fn decode(bytes: &[u8], key: &str, dofs: usize, window: usize) -> Option<FactorProducts> {
@@ -227,7 +228,9 @@ mod tests {
                 free_dofs: 12,
                 matrix_nonzeros: 100,
                 factor_nonzeros: 70,
-                factor_bytes: 560,
+                factor_bytes: 280,
+                precision: Precision::Single,
+                probe_error: Some(2e-6),
                 ordering: Ordering::MinimumDegreeReversed,
                 assembly_seconds: 0.01,
                 symbolic_seconds: 0.02,

@@ -23,7 +23,7 @@ use crate::geometry::{Slice, WINDOW_GUARD, WINDOW_HALF_LENGTH};
 use crate::parameters::field::NORMAL_FORCE;
 use crate::parameters::{Loads, ModelParameters};
 use crate::process::{self, LoadCase};
-use crate::solvers::{ExplicitOutcome, ExplicitSettings, StaticSolver};
+use crate::solvers::{ExplicitOutcome, ExplicitSettings, Precision, StaticSolver};
 use crate::wheel::properties::WheelProperties;
 
 /// Relative load step of the central secant that gives the contact stiffness [-]. Wide
@@ -109,20 +109,34 @@ impl WheelModel {
         factors: Factors,
     ) -> Result<Self> {
         let dressed = DressedWheel::from_packing(parameters, packed)?;
-        Self::from_dressed_with(parameters, packed.seed, dressed, factors)
+        Self::from_dressed_with(parameters, packed.seed, dressed, factors, Precision::Single)
     }
 
     /// [`WheelModel::build`] from a dressed wheel: factors and spins it.
     pub fn from_dressed(parameters: &impl IntoValid, seed: u64, dressed: DressedWheel) -> Result<Self> {
-        Self::from_dressed_with(&*parameters.valid()?, seed, dressed, Factors::Compute)
+        Self::from_dressed_with(&*parameters.valid()?, seed, dressed, Factors::Compute, Precision::Single)
     }
 
-    /// [`WheelModel::from_dressed`], with the factorisation's products from `factors`.
+    /// [`WheelModel::from_dressed`] with the factor's values in `precision`: every build
+    /// factors in single precision (`solvers::factor`); `Precision::Double` is its reference,
+    /// what the proof of docs/MODEL.md section 7 compares it with.
+    pub fn from_dressed_in(
+        parameters: &impl IntoValid,
+        seed: u64,
+        dressed: DressedWheel,
+        precision: Precision,
+    ) -> Result<Self> {
+        Self::from_dressed_with(&*parameters.valid()?, seed, dressed, Factors::Compute, precision)
+    }
+
+    /// [`WheelModel::from_dressed`], with the factorisation's products from `factors`, a
+    /// factor computed in `precision`.
     fn from_dressed_with(
         parameters: &Valid<ModelParameters>,
         seed: u64,
         dressed: DressedWheel,
         factors: Factors,
+        precision: Precision,
     ) -> Result<Self> {
         let DressedWheel { properties, slice, body, dressing, report, mut times } = dressed;
 
@@ -162,7 +176,8 @@ impl WheelModel {
                 (products, None)
             }
             None => {
-                let (products, solver) = factor_products(&body, &window_grits, &centrifugal, &mut times)?;
+                let (products, solver) =
+                    factor_products(&body, &window_grits, &centrifugal, precision, &mut times)?;
                 if let Some((dir, key)) = &cache {
                     // A cache that cannot be written costs the next build its factorisation again.
                     let _ = model_cache::store(dir, key, &products);
@@ -373,11 +388,13 @@ impl WheelModel {
         let solver = match &self.solver {
             Some(solver) => solver.clone(),
             None => {
-                let solver = std::sync::Arc::new(StaticSolver::with_window(
+                // In the precision the build's factor ended in, so the same factor, bit for bit.
+                let solver = std::sync::Arc::new(StaticSolver::with_window_in(
                     &self.body,
                     &window_elements(
                         &self.window.iter().map(|&g| &self.dressing.grits[g]).collect::<Vec<_>>(),
                     ),
+                    self.statistics.precision,
                 )?);
                 self.solver = Some(solver.clone());
                 solver
@@ -431,16 +448,18 @@ fn window_elements(window: &[&dressing::Grit]) -> Vec<usize> {
 
 /// What the factorisation gives for `body`, its `window` grits (in window order) and the
 /// `centrifugal` load (6 per element): the spun state, the window grits' compliance columns
-/// and the factor's figures, with the factor itself. A function of these three alone, which
-/// is what the cache of built wheels keys (`model_cache::key`).
+/// and the factor's figures, with the factor itself, its values in `precision`. A function of
+/// these three alone and the precision, which is single for every build that the cache of
+/// built wheels serves (it keys the three, `model_cache::key`).
 fn factor_products(
     body: &Body,
     window: &[&dressing::Grit],
     centrifugal: &[f64],
+    precision: Precision,
     times: &mut BuildTimes,
 ) -> Result<(model_cache::FactorProducts, StaticSolver)> {
     let start = Instant::now();
-    let solver = StaticSolver::with_window(body, &window_elements(window))?;
+    let solver = StaticSolver::with_window_in(body, &window_elements(window), precision)?;
     times.factor_s = start.elapsed().as_secs_f64();
     let start = Instant::now();
     let spin = solver.solve(centrifugal)?;

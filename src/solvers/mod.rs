@@ -4,9 +4,11 @@
 //! (`crate::body::beam`), so they converge to the same equilibrium.
 
 pub mod explicit;
+pub mod factor;
 pub mod static_solver;
 
 pub use explicit::{ConstantLoad, ExplicitOutcome, ExplicitSettings, ExplicitSolver, ExternalLoad};
+pub use factor::Precision;
 pub use static_solver::{FactorStatistics, Ordering, StaticSolver};
 
 use nalgebra::SMatrix;

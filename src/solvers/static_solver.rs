@@ -1,7 +1,9 @@
 //! Static equilibrium K u = f of the linear beam network by a sparse Cholesky factorisation
 //! (faer; approximate-minimum-degree ordering of the element graph), factored once per body
 //! and reused for every load (MODEL.md Section 7, "static"). Clamped elements' DOFs are
-//! eliminated (u = 0 there). The factorisation and solves run sequentially (`Par::Seq`), so
+//! eliminated (u = 0 there). The factor's values are single precision and every solve is
+//! refined in double (the `factor` module), unless the factor's probe error says the body
+//! needs double precision. The factorisation and solves run sequentially (`Par::Seq`), so
 //! results do not depend on the thread count.
 //!
 //! A set of *window* elements can be ordered last. Their block of the factor, L_22, is then
@@ -13,22 +15,37 @@
 use std::time::Instant;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::perm::PermRef;
 use faer::sparse::linalg::amd;
-use faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw,
-    SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering,
 };
-use faer::sparse::{FaerError, SparseColMatRef, SymbolicSparseColMatRef};
-use faer::{Conj, Mat, Par, Side};
+use faer::sparse::{FaerError, SymbolicSparseColMatRef};
+use faer::{Mat, Side};
 
 use nalgebra::{DMatrix, Vector3};
 
+use super::factor::{Factor, Precision};
 use super::{beam_stiffnesses, check_dof_vector, check_no_floating, BeamNetwork};
 use crate::body::{Body, DOFS_PER_ELEMENT};
 use crate::error::{Error, Result};
+
+/// Relative residual ||f - K u|| / ||f|| at which the refinement of a solve stops [-]: what a
+/// double-precision solve of these bodies reaches.
+const REFINED_RESIDUAL: f64 = 1e-13;
+
+/// Largest relative residual a refined solve may end with [-].
+const ACCEPTED_RESIDUAL: f64 = 1e-10;
+
+/// Largest relative error of the single-precision factor on the probe load for it to be kept
+/// [-]; above it the stiffness is factored again in double precision. Over the 384 wheels of
+/// docs/MODEL.md section 7 a window column moved by at most 62 times the probe error, so this
+/// keeps the columns within about 0.25%, half the 0.5% the slice cut was held to; those
+/// wheels' probe errors are 1.0e-6 to 1.4e-5.
+pub const MAX_SINGLE_PRECISION_ERROR: f64 = 4e-5;
+
+/// Most corrections of a refined solve.
+const MAX_REFINEMENTS: usize = 10;
 
 /// Fill-reducing ordering of the factorisation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -50,8 +67,15 @@ pub struct FactorStatistics {
     pub matrix_nonzeros: usize,
     /// Stored entries of the Cholesky factor L (supernodal blocks included).
     pub factor_nonzeros: usize,
-    /// Memory of the factor's values [bytes] (8 per entry; index arrays not counted).
+    /// Memory of the factor's values [bytes] (4 or 8 per entry; index arrays not counted).
     pub factor_bytes: usize,
+    /// Arithmetic of the factor's values: single, or double when the single-precision
+    /// factorisation failed or its probe error exceeded [`MAX_SINGLE_PRECISION_ERROR`].
+    pub precision: Precision,
+    /// The relative error of an unrefined solve with the single-precision factor, measured on
+    /// a probe load (`StaticSolver::probe_error`); `None` when no single-precision factor was
+    /// made.
+    pub probe_error: Option<f64>,
     /// Fill-reducing ordering used (of those tried, the one of fewer operations).
     pub ordering: Ordering,
     /// Wall time of assembly [s].
@@ -69,7 +93,7 @@ pub struct StaticSolver {
     /// For each DOF, its index in the reduced system (`usize::MAX` when clamped).
     reduced_index: Vec<usize>,
     symbolic: SymbolicCholesky<usize>,
-    factor: Vec<f64>,
+    factor: Factor,
     network: BeamNetwork,
     statistics: FactorStatistics,
     /// The window elements (body numbering), whose DOFs are ordered last, in that order.
@@ -89,6 +113,12 @@ impl StaticSolver {
     /// [`StaticSolver::new`] with the DOFs of the elements `window` (body numbering, free,
     /// each once) ordered last, so that [`StaticSolver::window_compliance`] can be used.
     pub fn with_window(body: &Body, window: &[usize]) -> Result<Self> {
+        Self::with_window_in(body, window, Precision::Single)
+    }
+
+    /// [`StaticSolver::with_window`] with the factor's values in `precision` (the `factor`
+    /// module: single precision is the production path, double its reference).
+    pub fn with_window_in(body: &Body, window: &[usize], precision: Precision) -> Result<Self> {
         let start = Instant::now();
         let network = BeamNetwork::new(body)?;
         check_no_floating(body)?;
@@ -201,27 +231,7 @@ impl StaticSolver {
         let symbolic_seconds = start.elapsed().as_secs_f64();
 
         let start = Instant::now();
-        let matrix = SparseColMatRef::new(pattern, &values);
-        let mut factor = Vec::new();
-        factor
-            .try_reserve_exact(symbolic.len_val())
-            .map_err(|_| Error::Solver("out of memory for the Cholesky factor".into()))?;
-        factor.resize(symbolic.len_val(), 0.0);
-        let par = Par::Seq;
-        let mut buffer =
-            MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
-                .map_err(|_| Error::Solver("out of memory for the factorisation workspace".into()))?;
-        symbolic
-            .factorize_numeric_llt(
-                &mut factor,
-                matrix,
-                Side::Lower,
-                LltRegularization::default(),
-                par,
-                MemStack::new(&mut buffer),
-                Default::default(),
-            )
-            .map_err(|e| Error::Solver(format!("singular or indefinite stiffness matrix: {e:?}")))?;
+        let factor = Factor::numeric(&symbolic, pattern, &values, precision)?;
         let numeric_seconds = start.elapsed().as_secs_f64();
 
         let mut reduced_index = vec![usize::MAX; d * n];
@@ -236,14 +246,15 @@ impl StaticSolver {
             free_dofs: reduced_dofs,
             matrix_nonzeros: values.len(),
             factor_nonzeros: factor.len(),
-            factor_bytes: factor.len() * std::mem::size_of::<f64>(),
+            factor_bytes: factor.bytes(),
+            precision: factor.precision(),
+            probe_error: None,
             ordering,
             assembly_seconds,
             symbolic_seconds,
             numeric_seconds,
         };
-        let window_factor = trailing_block(&symbolic, &factor, &window_dofs)?;
-        Ok(Self {
+        let mut solver = Self {
             dofs: d * n,
             reduced_index,
             symbolic,
@@ -251,8 +262,55 @@ impl StaticSolver {
             network,
             statistics,
             window: window.to_vec(),
-            window_factor,
-        })
+            window_factor: DMatrix::zeros(0, 0),
+        };
+        if solver.factor.precision() == Precision::Single {
+            let error = solver.probe_error(&window_dofs)?;
+            solver.statistics.probe_error = Some(error);
+            if !(error <= MAX_SINGLE_PRECISION_ERROR) {
+                let start = Instant::now();
+                solver.factor = Factor::Double(Vec::new());
+                solver.factor = Factor::numeric(&solver.symbolic, pattern, &values, Precision::Double)?;
+                solver.statistics.numeric_seconds += start.elapsed().as_secs_f64();
+                solver.statistics.precision = Precision::Double;
+                solver.statistics.factor_bytes = solver.factor.bytes();
+            }
+        }
+        solver.window_factor = solver.factor.trailing_block(&solver.symbolic, &window_dofs)?;
+        Ok(solver)
+    }
+
+    /// The relative error of one unrefined solve with the factor on the window DOFs `probed`
+    /// (all free DOFs when empty), for the probe load: a unit force along y on each window
+    /// element (each free element when there is no window). Estimated as ||d|| / ||x_0|| on
+    /// those DOFs, x_0 the solve and d the correction the residual gives it (the first step
+    /// of the refinement; its own error is smaller by the same factor). On the window's DOFs,
+    /// x_0 is what the factor's trailing block gives, so this is the error of the window
+    /// compliance on that load (the `factor` module docs).
+    fn probe_error(&self, probed: &[usize]) -> Result<f64> {
+        let d = DOFS_PER_ELEMENT;
+        let reduced_dofs = self.statistics.free_dofs;
+        let mut load = Mat::<f64>::zeros(reduced_dofs, 1);
+        if probed.is_empty() {
+            for element in 0..reduced_dofs / d {
+                load[(d * element + 1, 0)] = 1.0;
+            }
+        } else {
+            for element in probed.chunks(d) {
+                load[(element[1], 0)] = 1.0;
+            }
+        }
+        let mut x = load.clone();
+        self.factor.solve_in_place(&self.symbolic, &mut x)?;
+        let mut correction = self.reduced_residual(&load, &x);
+        self.factor.solve_in_place(&self.symbolic, &mut correction)?;
+        let dofs: Vec<usize> = if probed.is_empty() { (0..reduced_dofs).collect() } else { probed.to_vec() };
+        let (mut error, mut norm) = (0.0, 0.0);
+        for &i in &dofs {
+            error += correction[(i, 0)].powi(2);
+            norm += x[(i, 0)].powi(2);
+        }
+        Ok((error / norm).sqrt())
     }
 
     /// The compliance between points carried by window elements: for points p_i = (element,
@@ -323,15 +381,7 @@ impl StaticSolver {
                 }
             }
         }
-        let par = Par::Seq;
-        let mut buffer = MemBuffer::try_new(self.symbolic.solve_in_place_scratch::<f64>(forces.len(), par))
-            .map_err(|_| Error::Solver("out of memory for the solve workspace".into()))?;
-        LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(
-            Conj::No,
-            rhs.as_mut(),
-            par,
-            MemStack::new(&mut buffer),
-        );
+        let rhs = self.refined_solve(rhs)?;
         let mut out = Vec::with_capacity(forces.len());
         for column in 0..forces.len() {
             let mut u = vec![0.0; self.dofs];
@@ -343,6 +393,61 @@ impl StaticSolver {
             out.push(u);
         }
         Ok(out)
+    }
+
+    /// K^-1 b on the free DOFs (one column per right-hand side): the factor's solve, then,
+    /// for a single-precision factor, corrections from the residual in double precision until
+    /// every column's relative residual is at most [`REFINED_RESIDUAL`] or stops falling
+    /// (`factor` module docs). An error if a column's stays above [`ACCEPTED_RESIDUAL`].
+    fn refined_solve(&self, b: Mat<f64>) -> Result<Mat<f64>> {
+        let mut x = b.clone();
+        self.factor.solve_in_place(&self.symbolic, &mut x)?;
+        if self.factor.precision() == Precision::Double {
+            return Ok(x);
+        }
+        let norm = |m: &Mat<f64>, j: usize| (0..m.nrows()).map(|i| m[(i, j)] * m[(i, j)]).sum::<f64>().sqrt();
+        let scale: Vec<f64> = (0..b.ncols()).map(|j| norm(&b, j)).collect();
+        let mut previous = vec![f64::INFINITY; b.ncols()];
+        for _ in 0..MAX_REFINEMENTS {
+            let mut residual = self.reduced_residual(&b, &x);
+            let relative: Vec<f64> = (0..b.ncols())
+                .map(|j| if scale[j] > 0.0 { norm(&residual, j) / scale[j] } else { norm(&residual, j) })
+                .collect();
+            if std::env::var("GC_REFINE_DEBUG").is_ok() {
+                eprintln!("refinement residual {relative:?}");
+            }
+            let done = relative.iter().zip(&previous).all(|(&r, &p)| r <= REFINED_RESIDUAL || r > 0.5 * p);
+            if done {
+                if let Some(&worst) = relative.iter().find(|&&r| !(r <= ACCEPTED_RESIDUAL)) {
+                    return Err(Error::Solver(format!(
+                        "the refined solve stopped at a relative residual of {worst:e}, above {ACCEPTED_RESIDUAL:e}"
+                    )));
+                }
+                break;
+            }
+            previous = relative;
+            self.factor.solve_in_place(&self.symbolic, &mut residual)?;
+            x += &residual;
+        }
+        Ok(x)
+    }
+
+    /// b - K x on the free DOFs, column by column (K x from the beams).
+    fn reduced_residual(&self, b: &Mat<f64>, x: &Mat<f64>) -> Mat<f64> {
+        let mut residual = b.clone();
+        let (mut u, mut ku) = (vec![0.0; self.dofs], vec![0.0; self.dofs]);
+        for column in 0..b.ncols() {
+            for (dof, &r) in self.reduced_index.iter().enumerate() {
+                u[dof] = if r != usize::MAX { x[(r, column)] } else { 0.0 };
+            }
+            self.network.apply(&u, &mut ku);
+            for (dof, &r) in self.reduced_index.iter().enumerate() {
+                if r != usize::MAX {
+                    residual[(r, column)] -= ku[dof];
+                }
+            }
+        }
+        residual
     }
 
     /// K u over all DOFs (clamped rows give the reactions), from the beams directly.
@@ -494,62 +599,6 @@ fn dof_permutation(order: &[usize], d: usize) -> (Vec<usize>, Vec<usize>) {
         inverse[old] = new;
     }
     (forward, inverse)
-}
-
-/// L_22, the trailing block of the factor L over the `window` DOFs, which the ordering put
-/// last (checked).
-fn trailing_block(
-    symbolic: &SymbolicCholesky<usize>,
-    factor: &[f64],
-    window: &[usize],
-) -> Result<DMatrix<f64>> {
-    let m = window.len();
-    let mut block = DMatrix::<f64>::zeros(m, m);
-    if m == 0 {
-        return Ok(block);
-    }
-    let n = symbolic.nrows();
-    let first = n - m;
-    let ordered_last = match symbolic.perm() {
-        Some(p) => window.iter().enumerate().all(|(k, &dof)| p.arrays().1[dof] == first + k),
-        None => window.iter().enumerate().all(|(k, &dof)| dof == first + k),
-    };
-    if !ordered_last {
-        return Err(Error::Solver("internal: the window DOFs are not ordered last".into()));
-    }
-    match symbolic.raw() {
-        SymbolicCholeskyRaw::Supernodal(supernodal) => {
-            let llt = SupernodalLltRef::new(supernodal, factor);
-            let (begin, end_of) = (supernodal.supernode_begin(), supernodal.supernode_end());
-            for s in 0..supernodal.n_supernodes() {
-                let (start, end) = (begin[s], end_of[s]);
-                if end <= first {
-                    continue;
-                }
-                let node = llt.supernode(s);
-                let values = node.val();
-                let rows: Vec<usize> = (start..end).chain(node.pattern().iter().copied()).collect();
-                for c in start.max(first)..end {
-                    for (k, &r) in rows.iter().enumerate() {
-                        if r >= c {
-                            block[(r - first, c - first)] = values[(k, c - start)];
-                        }
-                    }
-                }
-            }
-        }
-        SymbolicCholeskyRaw::Simplicial(simplicial) => {
-            let (col_ptr, row_idx) = (simplicial.col_ptr(), simplicial.row_idx());
-            for c in first..n {
-                for p in col_ptr[c]..col_ptr[c + 1] {
-                    if row_idx[p] >= c {
-                        block[(row_idx[p] - first, c - first)] = factor[p];
-                    }
-                }
-            }
-        }
-    }
-    Ok(block)
 }
 
 #[cfg(test)]
