@@ -115,14 +115,12 @@ impl CacheLocation {
     }
 }
 
-/// FNV-1a, 64 bits.
+/// FNV-1a, 64 bits (the `fnv` crate's hasher).
 pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= u64::from(*b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
+    use std::hash::Hasher;
+    let mut hasher = fnv::FnvHasher::default();
+    hasher.write(bytes);
+    hasher.finish()
 }
 
 /// The file of the entry of `key` in `directory`.
@@ -285,6 +283,16 @@ pub(crate) fn remove_stale_temporaries(directory: &Path) {
 mod tests {
     use super::*;
     use serde::Deserialize;
+
+    /// The published FNV-1a 64 test vectors (Fowler, Noll and Vo; the IETF draft
+    /// draft-eastlake-fnv, section 8): the file names and checksums of entries written before
+    /// the hash came from the `fnv` crate stay what they were.
+    #[test]
+    fn the_hash_is_fnv_1a_64() {
+        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(fnv1a64(b"foobar"), 0x8594_4171_f739_67e8);
+    }
 
     /// A payload of every kind of field the caches store.
     #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

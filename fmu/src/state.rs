@@ -68,10 +68,13 @@ pub struct SnapshotData {
     pub response_map: Option<grinding_contact::response::ResponseMap>,
 }
 
-/// 64-bit FNV-1a: every step is a bijection of the hash state, so any change of one byte
-/// changes the result.
+/// 64-bit FNV-1a (the `fnv` crate's hasher): every step is a bijection of the hash state, so
+/// any change of one byte changes the result.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+    use std::hash::Hasher;
+    let mut hasher = fnv::FnvHasher::default();
+    hasher.write(bytes);
+    hasher.finish()
 }
 
 impl SnapshotData {
