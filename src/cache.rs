@@ -285,8 +285,7 @@ mod tests {
     use serde::Deserialize;
 
     /// The published FNV-1a 64 test vectors (Fowler, Noll and Vo; the IETF draft
-    /// draft-eastlake-fnv, section 8): the file names and checksums of entries written before
-    /// the hash came from the `fnv` crate stay what they were.
+    /// draft-eastlake-fnv): the entries' file names and checksums are FNV-1a 64's.
     #[test]
     fn the_hash_is_fnv_1a_64() {
         assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
