@@ -1,7 +1,7 @@
 //! The proof that the single-precision factor leaves every wheel's window and balanced state
 //! as the double-precision factor has them (docs/MODEL.md section 7): each wheel of each
 //! designation and dressing is built twice from the same dressed wheel, its factor in double
-//! and in single precision (`WheelModel::from_dressed_in`), and solved in every validation case
+//! and in single precision (`WheelModel::from_dressed_with_precision`), and solved in every validation case
 //! of its dressing. One JSON line per (wheel, seed, dressing) with the change of the window
 //! compliance columns and the factor figures, one per (case, seed) with both balanced states.
 //!
@@ -62,7 +62,7 @@ fn main() {
                     let dressed = DressedWheel::from_packing(&p, &packed).unwrap();
                     let mut built = Vec::new();
                     for precision in [Precision::Double, Precision::Single] {
-                        let mut model = WheelModel::from_dressed_in(&p, seed, dressed.clone(), precision).unwrap();
+                        let mut model = WheelModel::from_dressed_with_precision(&p, seed, dressed.clone(), precision).unwrap();
                         model.release_factor();
                         built.push(model);
                     }
@@ -70,9 +70,10 @@ fn main() {
                     let [col_max, col_mean, own] = column_change(double.window_columns(), single.window_columns());
                     let (sd, ss) = (double.solver_statistics(), single.solver_statistics());
                     out.push(format!(
-                        "{{\"wheel\":\"{wheel}\",\"dressing\":\"{dressing}\",\"seed\":{seed},\"precision\":\"{:?}\",\"probe_error\":{:e},\"column_max\":{col_max:e},\"column_mean\":{col_mean:e},\"own_max\":{own:e},\"spin\":{:e},\"spin_double\":{:e},\"numeric_s\":{:e},\"numeric_s_double\":{:e},\"factor_s\":{:e},\"factor_s_double\":{:e},\"spin_s\":{:e},\"spin_s_double\":{:e},\"factor_bytes\":{},\"factor_bytes_double\":{}}}",
+                        "{{\"wheel\":\"{wheel}\",\"dressing\":\"{dressing}\",\"seed\":{seed},\"precision\":\"{:?}\",\"probe_error\":{:e},\"body_probe_error\":{:e},\"column_max\":{col_max:e},\"column_mean\":{col_mean:e},\"own_max\":{own:e},\"spin\":{:e},\"spin_double\":{:e},\"numeric_s\":{:e},\"numeric_s_double\":{:e},\"factor_s\":{:e},\"factor_s_double\":{:e},\"spin_s\":{:e},\"spin_s_double\":{:e},\"factor_bytes\":{},\"factor_bytes_double\":{}}}",
                         ss.precision,
                         ss.probe_error.unwrap_or(f64::NAN),
+                        ss.body_probe_error.unwrap_or(f64::NAN),
                         single.spin_deflection,
                         double.spin_deflection,
                         ss.numeric_seconds,

@@ -18,8 +18,9 @@ fn the_single_precision_factor_gives_the_window_and_the_balanced_state_of_the_do
         let case = validation::case(name).unwrap();
         let (p, loads): (_, Loads) = validation::parameters_for_case(&case).unwrap();
         let dressed = DressedWheel::from_packing(&p, &PackedWheel::pack(&p, 1).unwrap()).unwrap();
-        let mut double = WheelModel::from_dressed_in(&p, 1, dressed.clone(), Precision::Double).unwrap();
-        let mut single = WheelModel::from_dressed_in(&p, 1, dressed, Precision::Single).unwrap();
+        let mut double =
+            WheelModel::from_dressed_with_precision(&p, 1, dressed.clone(), Precision::Double).unwrap();
+        let mut single = WheelModel::from_dressed_with_precision(&p, 1, dressed, Precision::Single).unwrap();
         let statistics = single.solver_statistics();
         assert_eq!(statistics.precision, Precision::Single, "{name}: {:?}", statistics.probe_error);
         assert_eq!(2 * statistics.factor_bytes, double.solver_statistics().factor_bytes);

@@ -183,7 +183,7 @@ fn window_compliance_of_a_lattice_block_equals_full_solves() {
     let window: Vec<usize> =
         (0..body.len()).filter(|&i| body.positions[i].y > top - 0.3 * SPACING).step_by(3).collect();
     assert!(window.len() >= 20, "{} window elements", window.len());
-    let solver = StaticSolver::with_window_in(&body, &window, Precision::Double).unwrap();
+    let solver = StaticSolver::with_window_and_precision(&body, &window, Precision::Double).unwrap();
     let plain = StaticSolver::new(&body).unwrap();
     let offset = Vector3::new(0.1, 0.45, -0.05) * SPACING;
     let points: Vec<(usize, Vector3<f64>)> = window.iter().map(|&e| (e, offset)).collect();

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use grinding_contact::model::ContactModel;
 use grinding_contact::pipeline::{BuildTimes, WheelModel};
-use grinding_contact::solvers::{ConstantLoad, ExplicitSettings, ExplicitSolver};
+use grinding_contact::solvers::{ConstantLoad, ExplicitSettings, ExplicitSolver, Precision};
 use grinding_contact::validation;
 use serde::Serialize;
 
@@ -30,9 +30,10 @@ pub struct WheelBench {
     /// The fill-reducing ordering that won.
     pub factor_ordering: String,
     pub factor_mib: f64,
-    /// The arithmetic of the factor ("Single" or "Double").
-    pub factor_precision: String,
-    /// The single-precision factor's error on the probe load, if one was made.
+    /// The arithmetic of the factor.
+    pub factor_precision: Precision,
+    /// The single-precision factor's error on the window under the probe load, if one was
+    /// made [-].
     pub factor_probe_error: Option<f64>,
     pub free_dofs: usize,
     pub peak_rss_mib: f64,
@@ -127,7 +128,7 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
         factor_nonzeros: stats.factor_nonzeros,
         factor_ordering: format!("{:?}", stats.ordering),
         factor_mib: stats.factor_bytes as f64 / (1024.0 * 1024.0),
-        factor_precision: format!("{:?}", stats.precision),
+        factor_precision: stats.precision,
         factor_probe_error: stats.probe_error,
         free_dofs: stats.free_dofs,
         peak_rss_mib,
@@ -166,7 +167,7 @@ pub fn print(b: &WheelBench) {
         b.factor_mib,
         b.factor_nonzeros,
         b.factor_ordering,
-        b.factor_precision.to_lowercase(),
+        format!("{:?}", b.factor_precision).to_lowercase(),
         b.factor_probe_error.map(|e| format!(", probe error {e:.1e}")).unwrap_or_default()
     );
     println!("  peak resident memory     {:8.1} MiB (after the build)", b.peak_rss_mib);

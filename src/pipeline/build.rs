@@ -75,9 +75,11 @@ pub struct BuildTimes {
     pub lookup_s: f64,
     /// Body from the bonded spheres, dressing, masses.
     pub dress_s: f64,
-    /// Assembly, ordering and numeric factorisation of K (window last), trailing block.
+    /// Assembly, ordering and numeric factorisation of K (window last), the probe of the
+    /// factor's error (and the factorisation again in double precision when it says so),
+    /// trailing block.
     pub factor_s: f64,
-    /// Spun state (one solve).
+    /// Spun state (one refined solve).
     pub spin_s: f64,
     /// Compliance columns of the window grits from the trailing block.
     pub window_s: f64,

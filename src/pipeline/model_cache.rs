@@ -184,8 +184,9 @@ pub(crate) fn key(body: &Body, window: &[&Grit], centrifugal: &[f64]) -> String 
 fn largest_entry(key: &str, dofs: usize, window: usize) -> u64 {
     const VARINT: u64 = 10;
     let (key, dofs, window) = (key.len() as u64, dofs as u64, window as u64);
-    // Four sizes, the ordering and the precision; the probe error (a tag and an f64); three times.
-    let statistics = 6 * VARINT + 1 + 8 + 3 * 8;
+    // Four sizes, the ordering and the precision; two probe errors (each a tag and an f64);
+    // three times.
+    let statistics = 6 * VARINT + 2 * (1 + 8) + 3 * 8;
     let columns = VARINT + window * 2 * (VARINT + 24 * window);
     8 + 4 + VARINT + key + statistics + VARINT + 8 * dofs + columns + 8
 }
@@ -231,6 +232,7 @@ mod tests {
                 factor_bytes: 280,
                 precision: Precision::Single,
                 probe_error: Some(2e-6),
+                body_probe_error: Some(3e-5),
                 ordering: Ordering::MinimumDegreeReversed,
                 assembly_seconds: 0.01,
                 symbolic_seconds: 0.02,

@@ -120,7 +120,7 @@ impl WheelModel {
     /// [`WheelModel::from_dressed`] with the factor's values in `precision`: every build
     /// factors in single precision (`solvers::factor`); `Precision::Double` is its reference,
     /// what the proof of docs/MODEL.md section 7 compares it with.
-    pub fn from_dressed_in(
+    pub fn from_dressed_with_precision(
         parameters: &impl IntoValid,
         seed: u64,
         dressed: DressedWheel,
@@ -226,7 +226,7 @@ impl WheelModel {
         &self.statistics
     }
 
-    /// Frees the factored stiffness (most of a wheel's memory: 100-400 MiB). Balanced states
+    /// Frees the factored stiffness (most of a wheel's memory: 90-240 MiB in single precision). Balanced states
     /// need only the window's compliance columns, kept; [`WheelModel::loaded_displacement`]
     /// factors the stiffness again (the same factor, bit for bit).
     pub fn release_factor(&mut self) {
@@ -389,7 +389,7 @@ impl WheelModel {
             Some(solver) => solver.clone(),
             None => {
                 // In the precision the build's factor ended in, so the same factor, bit for bit.
-                let solver = std::sync::Arc::new(StaticSolver::with_window_in(
+                let solver = std::sync::Arc::new(StaticSolver::with_window_and_precision(
                     &self.body,
                     &window_elements(
                         &self.window.iter().map(|&g| &self.dressing.grits[g]).collect::<Vec<_>>(),
@@ -459,7 +459,7 @@ fn factor_products(
     times: &mut BuildTimes,
 ) -> Result<(model_cache::FactorProducts, StaticSolver)> {
     let start = Instant::now();
-    let solver = StaticSolver::with_window_in(body, &window_elements(window), precision)?;
+    let solver = StaticSolver::with_window_and_precision(body, &window_elements(window), precision)?;
     times.factor_s = start.elapsed().as_secs_f64();
     let start = Instant::now();
     let spin = solver.solve(centrifugal)?;

@@ -1,11 +1,11 @@
 //! The numeric Cholesky factor of the static solver, in single precision: the stiffness is
 //! assembled in double precision and rounded to single for the factorisation, which halves
-//! the factor's memory and takes about 0.6 of the double-precision time. Solves with it are
+//! the factor's memory and takes less time (docs/BENCHMARKS.md, "Issue 23"). Solves with it are
 //! refined in double precision (mixed-precision iterative refinement: the residual f - K x in
 //! double, the correction from the single-precision factor; Higham, Accuracy and Stability of
-//! Numerical Algorithms, 2nd ed., SIAM 2002, chapter 12). The window compliance is read from
-//! the factor's trailing block as it is, unrefined: docs/MODEL.md section 7 gives its measured
-//! error. A stiffness whose single-precision factorisation fails (a pivot not positive after
+//! Numerical Algorithms, 2nd ed., SIAM 2002, chapter 12; the loop is
+//! `StaticSolver::refined_solve`). The window compliance is read from the factor's trailing
+//! block as it is, unrefined: docs/MODEL.md section 7 gives its measured error. A stiffness whose single-precision factorisation fails (a pivot not positive after
 //! rounding) is factored in double precision.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -51,9 +51,12 @@ impl Factor {
         let single: Vec<f32> = values.iter().map(|&v| v as f32).collect();
         match factor_values(symbolic, SparseColMatRef::new(pattern, &single)) {
             Ok(factor) => Ok(Self::Single(factor)),
-            Err(Failure::NotPositive(_)) => factor_values(symbolic, SparseColMatRef::new(pattern, values))
-                .map(Self::Double)
-                .map_err(Failure::into_error),
+            Err(Failure::NotPositive(_)) => {
+                drop(single);
+                factor_values(symbolic, SparseColMatRef::new(pattern, values))
+                    .map(Self::Double)
+                    .map_err(Failure::into_error)
+            }
             Err(e) => Err(e.into_error()),
         }
     }
@@ -228,7 +231,7 @@ fn trailing_block<T: faer::traits::RealField + Copy + Into<f64>>(
 mod tests {
     use super::*;
     use crate::body::{Beam, BeamMaterial, Body};
-    use crate::solvers::static_solver::MAX_SINGLE_PRECISION_ERROR;
+    use crate::solvers::static_solver::{MAX_REFINEMENT_RATE, MAX_SINGLE_PRECISION_ERROR};
     use crate::solvers::StaticSolver;
     use nalgebra::Vector3;
 
@@ -292,13 +295,16 @@ mod tests {
         let body = lattice(7);
         let top: Vec<usize> = (0..body.len()).filter(|&i| body.positions[i].z == 6e-3).collect();
         let single = StaticSolver::with_window(&body, &top).unwrap();
-        let double = StaticSolver::with_window_in(&body, &top, Precision::Double).unwrap();
-        let (s, d) = (single.statistics(), double.statistics());
-        assert_eq!((s.precision, d.precision), (Precision::Single, Precision::Double));
-        let probe = s.probe_error.unwrap();
+        let double = StaticSolver::with_window_and_precision(&body, &top, Precision::Double).unwrap();
+        let (of_single, of_double) = (single.statistics(), double.statistics());
+        assert_eq!((of_single.precision, of_double.precision), (Precision::Single, Precision::Double));
+        let probe = of_single.probe_error.unwrap();
         assert!(probe > 0.0 && probe <= MAX_SINGLE_PRECISION_ERROR, "{probe:e}");
-        assert_eq!(d.probe_error, None);
-        assert_eq!(2 * s.factor_bytes, d.factor_bytes);
+        assert!(of_single.body_probe_error.unwrap() <= MAX_REFINEMENT_RATE);
+        assert_eq!((of_double.probe_error, of_double.body_probe_error), (None, None));
+        assert_eq!(2 * of_single.factor_bytes, of_double.factor_bytes);
+        // A load of zero is solved to zero.
+        assert!(single.solve(&vec![0.0; body.dofs()]).unwrap().iter().all(|&u| u == 0.0));
         // A load on the top face and a body load along x: refined, the solves agree with the
         // double-precision factor's to its own rounding.
         let mut forces = vec![0.0; body.dofs()];
@@ -329,7 +335,8 @@ mod tests {
         let statistics = solver.statistics();
         assert_eq!(statistics.precision, Precision::Double);
         assert!(statistics.probe_error.unwrap() > MAX_SINGLE_PRECISION_ERROR);
-        let double = StaticSolver::with_window_in(&body, &[99], Precision::Double).unwrap();
+        let double = StaticSolver::with_window_and_precision(&body, &[99], Precision::Double).unwrap();
+        assert_eq!(statistics.factor_bytes, double.statistics().factor_bytes);
         let mut forces = vec![0.0; body.dofs()];
         forces[6 * 99] = 1e-3;
         assert_eq!(solver.solve(&forces).unwrap(), double.solve(&forces).unwrap());

@@ -1,9 +1,10 @@
 //! Static equilibrium K u = f of the linear beam network by a sparse Cholesky factorisation
 //! (faer; approximate-minimum-degree ordering of the element graph), factored once per body
 //! and reused for every load (MODEL.md Section 7, "static"). Clamped elements' DOFs are
-//! eliminated (u = 0 there). The factor's values are single precision and every solve is
-//! refined in double (the `factor` module), unless the factor's probe error says the body
-//! needs double precision. The factorisation and solves run sequentially (`Par::Seq`), so
+//! eliminated (u = 0 there). The factor's values are single precision (the `factor` module)
+//! and every solve is refined in double (`refined_solve`), unless the probe of the factor's
+//! error (`probe_errors`) says the body needs a double-precision factor. The window's block
+//! below then holds to the factor's precision. The factorisation and solves run sequentially (`Par::Seq`), so
 //! results do not depend on the thread count.
 //!
 //! A set of *window* elements can be ordered last. Their block of the factor, L_22, is then
@@ -37,12 +38,16 @@ const REFINED_RESIDUAL: f64 = 1e-13;
 /// Largest relative residual a refined solve may end with [-].
 const ACCEPTED_RESIDUAL: f64 = 1e-10;
 
-/// Largest relative error of the single-precision factor on the probe load for it to be kept
-/// [-]; above it the stiffness is factored again in double precision. Over the 384 wheels of
-/// docs/MODEL.md section 7 a window column moved by at most 62 times the probe error, so this
-/// keeps the columns within about 0.25%, half the 0.5% the slice cut was held to; those
-/// wheels' probe errors are 1.0e-6 to 1.4e-5.
-pub const MAX_SINGLE_PRECISION_ERROR: f64 = 4e-5;
+/// Largest error of the single-precision factor on the window under the probe load
+/// (`FactorStatistics::probe_error`) for it to be kept [-]; above it the stiffness is factored
+/// again in double precision. Chosen from the ratio of the columns' error to it
+/// (docs/MODEL.md section 7).
+pub const MAX_SINGLE_PRECISION_ERROR: f64 = 1.25e-4;
+
+/// Largest error of the single-precision factor over the whole body under the probe load
+/// (`FactorStatistics::body_probe_error`) for it to be kept [-]: the rate at which a refined
+/// solve converges, so that [`MAX_REFINEMENTS`] corrections reach [`REFINED_RESIDUAL`].
+pub const MAX_REFINEMENT_RATE: f64 = 1e-2;
 
 /// Most corrections of a refined solve.
 const MAX_REFINEMENTS: usize = 10;
@@ -72,10 +77,12 @@ pub struct FactorStatistics {
     /// Arithmetic of the factor's values: single, or double when the single-precision
     /// factorisation failed or its probe error exceeded [`MAX_SINGLE_PRECISION_ERROR`].
     pub precision: Precision,
-    /// The relative error of an unrefined solve with the single-precision factor, measured on
-    /// a probe load (`StaticSolver::probe_error`); `None` when no single-precision factor was
-    /// made.
+    /// The relative error of an unrefined solve with the single-precision factor on the window
+    /// elements' translations, under the probe load (`StaticSolver::probe_errors`) [-]; `None`
+    /// when no single-precision factor was made.
     pub probe_error: Option<f64>,
+    /// The same over every free element's translations [-].
+    pub body_probe_error: Option<f64>,
     /// Fill-reducing ordering used (of those tried, the one of fewer operations).
     pub ordering: Ordering,
     /// Wall time of assembly [s].
@@ -113,12 +120,12 @@ impl StaticSolver {
     /// [`StaticSolver::new`] with the DOFs of the elements `window` (body numbering, free,
     /// each once) ordered last, so that [`StaticSolver::window_compliance`] can be used.
     pub fn with_window(body: &Body, window: &[usize]) -> Result<Self> {
-        Self::with_window_in(body, window, Precision::Single)
+        Self::with_window_and_precision(body, window, Precision::Single)
     }
 
     /// [`StaticSolver::with_window`] with the factor's values in `precision` (the `factor`
     /// module: single precision is the production path, double its reference).
-    pub fn with_window_in(body: &Body, window: &[usize], precision: Precision) -> Result<Self> {
+    pub fn with_window_and_precision(body: &Body, window: &[usize], precision: Precision) -> Result<Self> {
         let start = Instant::now();
         let network = BeamNetwork::new(body)?;
         check_no_floating(body)?;
@@ -249,6 +256,7 @@ impl StaticSolver {
             factor_bytes: factor.bytes(),
             precision: factor.precision(),
             probe_error: None,
+            body_probe_error: None,
             ordering,
             assembly_seconds,
             symbolic_seconds,
@@ -265,9 +273,10 @@ impl StaticSolver {
             window_factor: DMatrix::zeros(0, 0),
         };
         if solver.factor.precision() == Precision::Single {
-            let error = solver.probe_error(&window_dofs)?;
-            solver.statistics.probe_error = Some(error);
-            if !(error <= MAX_SINGLE_PRECISION_ERROR) {
+            let (at_window, body) = solver.probe_errors(&window_dofs)?;
+            solver.statistics.probe_error = Some(at_window);
+            solver.statistics.body_probe_error = Some(body);
+            if !(at_window <= MAX_SINGLE_PRECISION_ERROR && body <= MAX_REFINEMENT_RATE) {
                 let start = Instant::now();
                 solver.factor = Factor::Double(Vec::new());
                 solver.factor = Factor::numeric(&solver.symbolic, pattern, &values, Precision::Double)?;
@@ -280,23 +289,24 @@ impl StaticSolver {
         Ok(solver)
     }
 
-    /// The relative error of one unrefined solve with the factor on the window DOFs `probed`
-    /// (all free DOFs when empty), for the probe load: a unit force along y on each window
-    /// element (each free element when there is no window). Estimated as ||d|| / ||x_0|| on
-    /// those DOFs, x_0 the solve and d the correction the residual gives it (the first step
-    /// of the refinement; its own error is smaller by the same factor). On the window's DOFs,
-    /// x_0 is what the factor's trailing block gives, so this is the error of the window
-    /// compliance on that load (the `factor` module docs).
-    fn probe_error(&self, probed: &[usize]) -> Result<f64> {
+    /// The relative errors of one unrefined solve with the factor, for the probe load: a unit
+    /// force along y on each element of `window` (its DOFs, in reduced numbering; each free
+    /// element when it is empty). Each is estimated as ||d|| / ||x_0|| over translations, x_0
+    /// the solve and d the correction its residual gives (the refinement's first step).
+    /// Returns (the error on the window elements' translations, which is what the unrefined
+    /// trailing block gives the window compliance; the error on every free element's
+    /// translations, the rate at which a refinement converges). With no window both are the
+    /// body's. docs/MODEL.md section 7 gives how they relate to the columns' error.
+    fn probe_errors(&self, window: &[usize]) -> Result<(f64, f64)> {
         let d = DOFS_PER_ELEMENT;
         let reduced_dofs = self.statistics.free_dofs;
         let mut load = Mat::<f64>::zeros(reduced_dofs, 1);
-        if probed.is_empty() {
+        if window.is_empty() {
             for element in 0..reduced_dofs / d {
                 load[(d * element + 1, 0)] = 1.0;
             }
         } else {
-            for element in probed.chunks(d) {
+            for element in window.chunks(d) {
                 load[(element[1], 0)] = 1.0;
             }
         }
@@ -304,13 +314,17 @@ impl StaticSolver {
         self.factor.solve_in_place(&self.symbolic, &mut x)?;
         let mut correction = self.reduced_residual(&load, &x);
         self.factor.solve_in_place(&self.symbolic, &mut correction)?;
-        let dofs: Vec<usize> = if probed.is_empty() { (0..reduced_dofs).collect() } else { probed.to_vec() };
-        let (mut error, mut norm) = (0.0, 0.0);
-        for &i in &dofs {
-            error += correction[(i, 0)].powi(2);
-            norm += x[(i, 0)].powi(2);
-        }
-        Ok((error / norm).sqrt())
+        let relative = |dofs: &mut dyn Iterator<Item = usize>| {
+            let (mut error, mut norm) = (0.0, 0.0);
+            for i in dofs.filter(|i| i % d < 3) {
+                error += correction[(i, 0)].powi(2);
+                norm += x[(i, 0)].powi(2);
+            }
+            (error / norm).sqrt()
+        };
+        let body = relative(&mut (0..reduced_dofs));
+        let at_window = if window.is_empty() { body } else { relative(&mut window.iter().copied()) };
+        Ok((at_window, body))
     }
 
     /// The compliance between points carried by window elements: for points p_i = (element,
@@ -367,7 +381,8 @@ impl StaticSolver {
         all.pop().ok_or_else(|| Error::Solver("internal: no solution returned".into()))
     }
 
-    /// [`StaticSolver::solve`] for several load vectors at once (one blocked solve).
+    /// [`StaticSolver::solve`] for several load vectors at once (one blocked solve; with a
+    /// single-precision factor a column's last bits depend on the batch, `refined_solve`).
     pub fn solve_many(&self, forces: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
         for f in forces {
             check_dof_vector("forces_n", f, self.dofs)?;
@@ -395,10 +410,12 @@ impl StaticSolver {
         Ok(out)
     }
 
-    /// K^-1 b on the free DOFs (one column per right-hand side): the factor's solve, then,
-    /// for a single-precision factor, corrections from the residual in double precision until
-    /// every column's relative residual is at most [`REFINED_RESIDUAL`] or stops falling
-    /// (`factor` module docs). An error if a column's stays above [`ACCEPTED_RESIDUAL`].
+    /// K^-1 b on the free DOFs (one column per right-hand side): the factor's solve, then, for
+    /// a single-precision factor, corrections x += K_s^-1 (b - K x), the residual in double
+    /// precision, until every column's relative residual is at most [`REFINED_RESIDUAL`] or no
+    /// longer halves, at most [`MAX_REFINEMENTS`] corrections. An error if the largest ends
+    /// above [`ACCEPTED_RESIDUAL`] or is not a number. Every column takes the same corrections,
+    /// so a column's last bits depend on the others solved with it.
     fn refined_solve(&self, b: Mat<f64>) -> Result<Mat<f64>> {
         let mut x = b.clone();
         self.factor.solve_in_place(&self.symbolic, &mut x)?;
@@ -408,19 +425,24 @@ impl StaticSolver {
         let norm = |m: &Mat<f64>, j: usize| (0..m.nrows()).map(|i| m[(i, j)] * m[(i, j)]).sum::<f64>().sqrt();
         let scale: Vec<f64> = (0..b.ncols()).map(|j| norm(&b, j)).collect();
         let mut previous = vec![f64::INFINITY; b.ncols()];
-        for _ in 0..MAX_REFINEMENTS {
+        for corrections in 0.. {
             let mut residual = self.reduced_residual(&b, &x);
             let relative: Vec<f64> = (0..b.ncols())
                 .map(|j| if scale[j] > 0.0 { norm(&residual, j) / scale[j] } else { norm(&residual, j) })
                 .collect();
-            if std::env::var("GC_REFINE_DEBUG").is_ok() {
-                eprintln!("refinement residual {relative:?}");
-            }
-            let done = relative.iter().zip(&previous).all(|(&r, &p)| r <= REFINED_RESIDUAL || r > 0.5 * p);
-            if done {
-                if let Some(&worst) = relative.iter().find(|&&r| !(r <= ACCEPTED_RESIDUAL)) {
+            // A column is settled when refined, or when its residual no longer halves (a NaN
+            // settles at once, and is refused below).
+            let settled =
+                relative.iter().zip(&previous).all(|(&r, &p)| r <= REFINED_RESIDUAL || !(r <= 0.5 * p));
+            if settled || corrections == MAX_REFINEMENTS {
+                let worst =
+                    relative
+                        .iter()
+                        .fold(0.0, |w: f64, &r| if w.is_nan() || r.is_nan() { f64::NAN } else { w.max(r) });
+                if !(worst <= ACCEPTED_RESIDUAL) {
                     return Err(Error::Solver(format!(
-                        "the refined solve stopped at a relative residual of {worst:e}, above {ACCEPTED_RESIDUAL:e}"
+                        "the refined solve stopped at a relative residual of {worst:e} after {corrections} \
+                         corrections, above {ACCEPTED_RESIDUAL:e}"
                     )));
                 }
                 break;
