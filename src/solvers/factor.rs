@@ -232,6 +232,7 @@ mod tests {
     use super::*;
     use crate::body::{Beam, BeamMaterial, Body};
     use crate::solvers::static_solver::{MAX_REFINEMENT_RATE, MAX_SINGLE_PRECISION_ERROR};
+    use crate::solvers::test_bodies::chain;
     use crate::solvers::StaticSolver;
     use nalgebra::Vector3;
 
@@ -264,23 +265,6 @@ mod tests {
             inertias: vec![1e-13; n],
             beams,
             material: BeamMaterial { young_modulus: 1e11, poisson_ratio: 0.2 },
-        }
-    }
-
-    /// A chain of 100 elements along z clamped at one end: a cantilever of condition number
-    /// about 3e7, beyond what single precision resolves.
-    fn chain() -> Body {
-        let n = 100;
-        Body {
-            positions: (0..n).map(|i| Vector3::new(0.0, 0.0, i as f64 * 1e-3)).collect(),
-            radii: vec![0.5e-3; n],
-            masses: vec![1e-6; n],
-            inertias: vec![1e-13; n],
-            beams: (0..n - 1)
-                .map(|i| Beam { a: i as u32, b: i as u32 + 1, length: 1e-3, radius: 0.2e-3 })
-                .collect(),
-            clamped: (0..n).map(|i| i == 0).collect(),
-            material: BeamMaterial { young_modulus: 1e9, poisson_ratio: 0.2 },
         }
     }
 

@@ -204,6 +204,31 @@ fn block_mut(values: &mut [f64], offset: usize) -> &mut [f64; 6] {
     (&mut values[offset..offset + 6]).try_into().expect("6 entries")
 }
 
+/// Bodies shared by the solvers' unit tests.
+#[cfg(test)]
+pub(crate) mod test_bodies {
+    use crate::body::{Beam, BeamMaterial, Body};
+    use nalgebra::Vector3;
+
+    /// A chain of 100 elements 1 mm apart along z, bonded to their neighbours and clamped at
+    /// element 0: a cantilever of condition number about 3e7, beyond what a single-precision
+    /// factor resolves.
+    pub(crate) fn chain() -> Body {
+        let n = 100;
+        Body {
+            positions: (0..n).map(|i| Vector3::new(0.0, 0.0, i as f64 * 1e-3)).collect(),
+            radii: vec![0.5e-3; n],
+            masses: vec![1e-6; n],
+            inertias: vec![1e-13; n],
+            beams: (0..n - 1)
+                .map(|i| Beam { a: i as u32, b: i as u32 + 1, length: 1e-3, radius: 0.2e-3 })
+                .collect(),
+            clamped: (0..n).map(|i| i == 0).collect(),
+            material: BeamMaterial { young_modulus: 1e9, poisson_ratio: 0.2 },
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

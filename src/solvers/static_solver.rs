@@ -3,15 +3,15 @@
 //! and reused for every load (MODEL.md Section 7, "static"). Clamped elements' DOFs are
 //! eliminated (u = 0 there). The factor's values are single precision (the `factor` module)
 //! and every solve is refined in double (`refined_solve`), unless the probe of the factor's
-//! error (`probe_errors`) says the body needs a double-precision factor. The window's block
-//! below then holds to the factor's precision. The factorisation and solves run sequentially (`Par::Seq`), so
-//! results do not depend on the thread count.
+//! error (`probe_errors`) says the body needs a double-precision factor. The factorisation
+//! and solves run sequentially (`Par::Seq`), so results do not depend on the thread count.
 //!
 //! A set of *window* elements can be ordered last. Their block of the factor, L_22, is then
 //! the Cholesky factor of the Schur complement S = K_22 - K_21 K_11^-1 K_12, and the inverse
 //! of K restricted to their DOFs is S^-1 = L_22^-T L_22^-1 (block elimination, e.g. Golub &
 //! Van Loan, Matrix Computations, 4th ed., Section 4.2.10). The compliance between any points
-//! carried by window elements then costs one dense triangular solve, with no sparse solve.
+//! carried by window elements then costs one dense triangular solve, with no sparse solve
+//! (exact to the factor's precision: this block is not refined).
 
 use std::time::Instant;
 
@@ -75,7 +75,8 @@ pub struct FactorStatistics {
     /// Memory of the factor's values [bytes] (4 or 8 per entry; index arrays not counted).
     pub factor_bytes: usize,
     /// Arithmetic of the factor's values: single, or double when the single-precision
-    /// factorisation failed or its probe error exceeded [`MAX_SINGLE_PRECISION_ERROR`].
+    /// factorisation failed or a probe error exceeded its bound ([`MAX_SINGLE_PRECISION_ERROR`]
+    /// at the window, [`MAX_REFINEMENT_RATE`] over the body).
     pub precision: Precision,
     /// The relative error of an unrefined solve with the single-precision factor on the window
     /// elements' translations, under the probe load (`StaticSolver::probe_errors`) [-]; `None`
@@ -278,6 +279,7 @@ impl StaticSolver {
             solver.statistics.body_probe_error = Some(body);
             if !(at_window <= MAX_SINGLE_PRECISION_ERROR && body <= MAX_REFINEMENT_RATE) {
                 let start = Instant::now();
+                // The single-precision factor is freed before the double one is made.
                 solver.factor = Factor::Double(Vec::new());
                 solver.factor = Factor::numeric(&solver.symbolic, pattern, &values, Precision::Double)?;
                 solver.statistics.numeric_seconds += start.elapsed().as_secs_f64();
@@ -626,24 +628,8 @@ fn dof_permutation(order: &[usize], d: usize) -> (Vec<usize>, Vec<usize>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::body::{Beam, BeamMaterial};
+    use crate::solvers::test_bodies::chain;
     use nalgebra::Vector3;
-
-    /// A clamped-at-one-end chain of 100 elements along z, bonded to neighbours.
-    fn chain() -> Body {
-        let n = 100;
-        Body {
-            positions: (0..n).map(|i| Vector3::new(0.0, 0.0, i as f64 * 1e-3)).collect(),
-            radii: vec![0.5e-3; n],
-            masses: vec![1e-6; n],
-            inertias: vec![1e-13; n],
-            beams: (0..n - 1)
-                .map(|i| Beam { a: i as u32, b: i as u32 + 1, length: 1e-3, radius: 0.2e-3 })
-                .collect(),
-            clamped: (0..n).map(|i| i == 0).collect(),
-            material: BeamMaterial { young_modulus: 1e9, poisson_ratio: 0.2 },
-        }
-    }
 
     /// factor_work against a symbolic elimination on a dense boolean matrix of a 4 x 4 x 4
     /// grid of elements bonded to their 6 neighbours, in a scrambled order.
