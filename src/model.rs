@@ -29,6 +29,9 @@ pub struct WheelBuilt {
     /// Whether its factorisation's products came from the cache of built wheels (then no
     /// factorisation was made).
     pub model_from_cache: bool,
+    /// The arithmetic of its factor (`FactorStatistics::precision`): double when the
+    /// single-precision factor failed its probe or its factorisation.
+    pub precision: crate::solvers::Precision,
 }
 
 /// An ensemble of built wheels, ready to be loaded.
@@ -153,6 +156,7 @@ impl ContactModel {
                     seconds: start.elapsed().as_secs_f64(),
                     packing_from_cache: wheel.times.packing_from_cache,
                     model_from_cache: wheel.times.model_from_cache,
+                    precision: wheel.solver_statistics().precision,
                 });
                 Ok(wheel)
             })

@@ -16,6 +16,7 @@ use std::path::PathBuf;
 use grinding_contact::model::{ContactModel, ContactOutputs, WheelBuilt};
 use grinding_contact::parameters::{Loads, ModelParameters};
 use grinding_contact::response::{ResponseMap, Source};
+use grinding_contact::solvers::Precision;
 use model_description::{Variable, LOG_CATEGORIES};
 
 use crate::phase::{Call, Phase};
@@ -308,12 +309,18 @@ impl Instance {
                             (false, true) => ", packing from the cache",
                             (false, false) => "",
                         };
+                        let precision = match w.precision {
+                            Precision::Single => "",
+                            Precision::Double => {
+                                ", factored in double precision: the single-precision factorisation failed or missed its probe bound"
+                            }
+                        };
                         host.log(
                             name,
                             status::OK,
                             category::SOLVER,
                             &format!(
-                                "wheel {} of {} built (seed {}, {:.2} s{source})",
+                                "wheel {} of {} built (seed {}, {:.2} s{source}{precision})",
                                 w.built, w.total, w.seed, w.seconds
                             ),
                         );
