@@ -12,7 +12,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use model_description::Value;
 
 use crate::instance::{category, status, Host, Instance, Logger, INSTANCE_TAG};
-use crate::phase::{Call, Phase};
+use crate::phase::Call;
 use crate::state::{Snapshot, SnapshotData, SNAPSHOT_TAG};
 use crate::uri::resource_directory;
 
@@ -74,6 +74,15 @@ unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
     (i.tag == INSTANCE_TAG).then_some(i)
 }
 
+/// The message a panic was raised with.
+fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
+    panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown".into())
+}
+
 /// Runs `body` on the instance after the pointer and phase checks, catching panics.
 fn guarded(c: fmi2Component, call: Call, body: impl FnOnce(&mut Instance) -> fmi2Status) -> fmi2Status {
     let function = call.name();
@@ -86,17 +95,10 @@ fn guarded(c: fmi2Component, call: Call, body: impl FnOnce(&mut Instance) -> fmi
         body(i)
     }));
     result.unwrap_or_else(|panic| {
-        let what = panic
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| panic.downcast_ref::<String>().cloned())
-            .unwrap_or_else(|| "unknown".into());
+        let what = panic_message(&*panic);
         // SAFETY: see `instance`; the borrow of the panicked closure has ended.
         if let Some(i) = unsafe { instance(c) } {
-            i.phase = Phase::Error;
-            i.fail(&format!(
-                "{function}: internal error (panic: {what}); the instance is now in the Error phase"
-            ));
+            i.after_panic(function, &what);
         }
         status::ERROR
     })
@@ -207,13 +209,13 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: fmi2Boolean,
     loggingOn: fmi2Boolean,
 ) -> fmi2Component {
+    if functions.is_null() {
+        return std::ptr::null_mut();
+    }
+    // SAFETY: non-NULL, points to the host's callback struct; copied here.
+    let f = unsafe { &*functions };
+    let host = Host { logger: f.logger, environment: f.componentEnvironment };
     let result = catch_unwind(AssertUnwindSafe(|| {
-        if functions.is_null() {
-            return std::ptr::null_mut();
-        }
-        // SAFETY: non-NULL, points to the host's callback struct; copied here.
-        let f = unsafe { &*functions };
-        let host = Host { logger: f.logger, environment: f.componentEnvironment };
         let name = unsafe { string(instanceName) }.unwrap_or_default();
         if name.is_empty() {
             log_without_instance(
@@ -269,7 +271,17 @@ pub unsafe extern "C" fn fmi2Instantiate(
         instance.log(status::OK, category::EVENTS, &format!("instantiated {name}"));
         Box::into_raw(Box::new(instance)) as fmi2Component
     }));
-    result.unwrap_or(std::ptr::null_mut())
+    result.unwrap_or_else(|panic| {
+        log_without_instance(
+            &host,
+            "",
+            &format!(
+                "fmi2Instantiate: internal error (panic: {}); no instance was made",
+                panic_message(&*panic)
+            ),
+        );
+        std::ptr::null_mut()
+    })
 }
 
 #[no_mangle]
@@ -747,4 +759,95 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
             &format!("fmi2GetStringStatus: status kind {s}: no asynchronous step exists"),
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::Mutex;
+
+    static MESSAGES: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+    /// A logger that records the messages. Defined without the trailing `...`: the FMU passes
+    /// the message as a format string without arguments, and on x86-64 System V a variadic
+    /// call reaches a non-variadic function with the same fixed arguments intact.
+    unsafe extern "C" fn record(
+        _environment: *mut c_void,
+        _instance_name: *const c_char,
+        _status: c_int,
+        _category: *const c_char,
+        message: *const c_char,
+    ) {
+        // SAFETY: the FMU passes a NUL-terminated message.
+        let text = unsafe { CStr::from_ptr(message) }.to_string_lossy().into_owned();
+        MESSAGES.lock().unwrap_or_else(|e| e.into_inner()).push(text);
+    }
+
+    fn vr(name: &str) -> fmi2ValueReference {
+        model_description::variables().iter().find(|v| v.name == name).expect(name).value_reference
+    }
+
+    #[test]
+    fn a_panic_inside_a_call_is_an_error_that_discards_the_model_and_leaves_the_instance_usable() {
+        let _alone = crate::workers::tests::STARTS_WORKERS.lock().unwrap_or_else(|e| e.into_inner());
+        // SAFETY: the recording logger has the logger's fixed arguments (see `record`).
+        let logger: Logger = unsafe {
+            std::mem::transmute::<
+                unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
+                Logger,
+            >(record)
+        };
+        let functions = fmi2CallbackFunctions {
+            logger: Some(logger),
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        let name = CString::new("panicking").unwrap();
+        let guid = CString::new(model_description::guid().unwrap()).unwrap();
+        let cache = std::env::temp_dir().join(format!("gc-fmi2-panic-{}", std::process::id()));
+        let cache_c = CString::new(cache.to_str().unwrap()).unwrap();
+        // SAFETY: valid arguments throughout; the instance is freed at the end.
+        unsafe {
+            let c = fmi2Instantiate(
+                name.as_ptr(),
+                FMI2_CO_SIMULATION,
+                guid.as_ptr(),
+                std::ptr::null(),
+                &functions,
+                0,
+                1,
+            );
+            assert!(!c.is_null());
+            // The smallest legal wheel (the torture test's base configuration).
+            let reals = [(vr("b_s"), 1.4e-3), (vr("h_s"), 1.4e-3), (vr("d_s"), 0.1)];
+            for (r, v) in reals {
+                assert_eq!(fmi2SetReal(c, &r, 1, &v), status::OK);
+            }
+            assert_eq!(fmi2SetInteger(c, &vr("nWheels"), 1, &1), status::OK);
+            assert_eq!(fmi2SetString(c, &vr("packingCache"), 1, &cache_c.as_ptr()), status::OK);
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), status::OK);
+            assert_eq!(fmi2EnterInitializationMode(c), status::OK);
+            assert_eq!(fmi2ExitInitializationMode(c), status::OK);
+            assert!((*(c as *mut Instance)).has_model());
+
+            let result = guarded(c, Call::DoStep, |_| panic!("injected by the test"));
+            assert_eq!(result, status::ERROR);
+            let i = &*(c as *mut Instance);
+            assert_eq!(i.phase, crate::phase::Phase::Error);
+            assert!(!i.has_model(), "the model a panic may have left half-updated is dropped");
+            let said = MESSAGES.lock().unwrap().join("\n");
+            assert!(
+                said.contains("fmi2DoStep: internal error (panic: injected by the test)"),
+                "the panic is logged with its function and message: {said}"
+            );
+            // In the Error phase only the calls that may recover are taken.
+            assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), status::ERROR);
+            assert_eq!(fmi2Reset(c), status::OK);
+            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), status::OK);
+            fmi2FreeInstance(c);
+        }
+        let _ = std::fs::remove_dir_all(cache);
+    }
 }

@@ -250,6 +250,30 @@ impl Instance {
         status::ERROR
     }
 
+    /// After a panic caught at the C boundary: the Error phase, and everything that a call cut
+    /// short may have left half-updated dropped (the model, its outputs and derivatives, a
+    /// pending map). fmi2Reset or fmi2SetFMUstate then starts from a clean instance, and the
+    /// model is built again (from the cache of built wheels when its entries are there).
+    pub fn after_panic(&mut self, function: &str, what: &str) {
+        self.phase = Phase::Error;
+        self.model = None;
+        self.outputs = None;
+        self.output_derivatives = None;
+        self.pending_map = None;
+        self.failed_build = None;
+        self.solved_for = None;
+        self.dirty = true;
+        self.fail(&format!(
+            "{function}: internal error (panic: {what}); the instance is now in the Error phase and its model was discarded"
+        ));
+    }
+
+    /// Whether a built model is held (for the tests of the C boundary).
+    #[cfg(test)]
+    pub(crate) fn has_model(&self) -> bool {
+        self.model.is_some()
+    }
+
     /// Reports a status with its message in the matching category.
     pub fn report(&self, status: i32, message: &str) -> i32 {
         let category = match status {

@@ -149,7 +149,7 @@ impl Drop for Workers {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// Threads of this process named as the workers are (other tests run beside this one).
@@ -161,8 +161,13 @@ mod tests {
             .count()
     }
 
+    /// Held by every test of this crate that starts workers, so that the count of this
+    /// process's worker threads is that of one test's.
+    pub(crate) static STARTS_WORKERS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
     #[test]
     fn dropped_workers_have_joined_every_thread_they_started() {
+        let _alone = STARTS_WORKERS.lock().unwrap_or_else(|e| e.into_inner());
         let mut workers = Workers::default();
         assert_eq!(workers.started(), 0);
         let sum: u64 = workers
