@@ -20,6 +20,13 @@ pub const SLICE_LENGTH: f64 = 40e-3;
 /// 8 mm each side of A) with two guards (`geometry::WINDOW_GUARD`, 1 mm) at both ends [m].
 pub(crate) const SHORTEST_SLICE: f64 = 20e-3;
 
+/// The most elements a slice may hold, estimated as V_g V / (pi d_g^3 / 6) from its volume V
+/// [-]. Eight times the default A60K7V slice (21,800 elements, a single-precision factor of
+/// 229 MiB): its factor grows with about the 1.5th power of the element count (93 MiB for
+/// A46I8V's 12,000), so a body at the bound needs about 5 GiB for the two factors built at a
+/// time, and beyond some size an allocation fails, which aborts the process (a host's too).
+pub const MAX_ELEMENTS: f64 = 175_000.0;
+
 parameter_group! {
     /// The modelled slice: a circular segment of the wheel (paper Fig. 2).
     #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

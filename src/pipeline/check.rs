@@ -13,7 +13,7 @@ use std::borrow::Cow;
 use crate::error::{Field, Result};
 use crate::geometry::Slice;
 use crate::parameters::field::*;
-use crate::parameters::{ModelParameters, ENVELOPE_WIDTH};
+use crate::parameters::{ModelParameters, ENVELOPE_WIDTH, MAX_ELEMENTS};
 use crate::wheel::WheelProperties;
 
 pub use crate::parameters::MAX_CUTTING_SPEED;
@@ -149,8 +149,22 @@ impl ModelParameters {
         if !within(table.poisson_ratios(), properties.poisson_ratio) {
             return Err(POISSON_RATIO.error(properties.poisson_ratio, grid(table.poisson_ratios())));
         }
-        // The slice: b_s, h_s and its length, against d_g and d_s.
-        Slice::new(self, d_g)?;
+        // The slice: b_s, h_s and its length, against d_g and d_s, and the elements it holds.
+        let slice = Slice::new(self, d_g)?;
+        let elements =
+            properties.volume_fraction * slice.volume() / (std::f64::consts::PI / 6.0 * d_g.powi(3));
+        if elements > MAX_ELEMENTS {
+            return Err(SLICE_LENGTH.error(
+                self.geometry.slice_length.unwrap_or(0.0),
+                format!(
+                    "a slice of at most {MAX_ELEMENTS} elements: this one ({} x {} m, {} m long) holds about {elements:.0} grains of d_g = {d_g} m at V_g = {}; shorten it, or narrow b_s or lower h_s",
+                    slice.width,
+                    slice.height,
+                    2.0 * slice.half_length,
+                    properties.volume_fraction
+                ),
+            ));
+        }
 
         // The setting itself; the environment's default location is the cache's concern.
         if !self.packing.cache.is_empty() {
@@ -188,5 +202,60 @@ impl ModelParameters {
         above(RESPONSE_FORCE_RATIO_MAX, r.force_ratio_max, r.force_ratio_min)?;
         above(RESPONSE_EFFECTIVE_DEPTH_MAX, r.effective_depth_max, r.effective_depth_min)?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_slice(
+        designation: &str,
+        d_s: f64,
+        b_s: Option<f64>,
+        h_s: f64,
+        l_s: Option<f64>,
+    ) -> ModelParameters {
+        let mut p = ModelParameters::default();
+        p.wheel.designation = designation.into();
+        p.geometry.wheel_diameter = d_s;
+        p.geometry.slice_width = b_s;
+        p.geometry.slice_height = h_s;
+        p.geometry.slice_length = l_s;
+        p
+    }
+
+    #[test]
+    fn a_slice_of_more_elements_than_the_bound_is_refused_under_its_length() {
+        // The validation bodies pass, the whole chord of the finer wheel too (about 44,000).
+        for designation in ["A46I8V", "A60K7V"] {
+            for l_s in [Some(crate::parameters::SLICE_LENGTH), None] {
+                let p = with_slice(designation, 0.3, None, 5.1e-3, l_s);
+                assert!(p.check().is_ok(), "{designation}, l_s = {l_s:?}");
+            }
+        }
+        // The largest the declared ranges allow: a 2 m wheel, a 50 mm wide, 0.5 m deep chord.
+        let huge = with_slice("A120K7V", 2.0, Some(50e-3), 0.5, None);
+        let message = huge.check().unwrap_err().to_string();
+        assert!(message.contains("slice_length_m") && message.contains("= 0"), "{message}");
+        assert!(message.contains(&format!("at most {MAX_ELEMENTS} elements")), "{message}");
+        // The same with a length: refused under the length given.
+        let long = with_slice("A46I8V", 2.0, Some(20e-3), 0.2, Some(1.5));
+        let message = long.check().unwrap_err().to_string();
+        assert!(message.contains("slice_length_m = 1.5"), "{message}");
+        // Just inside and just outside the bound, by the width of a 40 mm slice of A46I8V.
+        let d_g = WheelProperties::from_parameters(&ModelParameters::default().wheel).unwrap();
+        let count = |b_s: f64| {
+            let p = with_slice("A46I8V", 0.3, Some(b_s), 5.1e-3, Some(40e-3));
+            let slice = Slice::new(&p, d_g.mean_grain_diameter).unwrap();
+            d_g.volume_fraction * slice.volume()
+                / (std::f64::consts::PI / 6.0 * d_g.mean_grain_diameter.powi(3))
+        };
+        let default_width = crate::parameters::SLICE_WIDTH_IN_GRAINS * d_g.mean_grain_diameter;
+        // The estimate against what a packing holds: 12,500 for the 12,014 elements of seed 1.
+        assert!((count(default_width) / 12_014.0 - 1.0).abs() < 0.05);
+        let widest = default_width * MAX_ELEMENTS / count(default_width);
+        assert!(with_slice("A46I8V", 0.3, Some(0.99 * widest), 5.1e-3, Some(40e-3)).check().is_ok());
+        assert!(with_slice("A46I8V", 0.3, Some(1.01 * widest), 5.1e-3, Some(40e-3)).check().is_err());
     }
 }
