@@ -46,7 +46,7 @@ def test_each_variable_is_set_with_its_own_type_and_value_reference_in_the_given
     slave = RecordingInstance()
     model.set(slave, {"nWheels": 2.0, "Fn": 9300, "wheel": "A60K7V", "useMachineStiffness": "true", "solver": 2})
     assert slave.calls == [("Integer", [1070], [2]), ("Real", [1], [9300.0]), ("String", [1000], ["A60K7V"]),
-                           ("Boolean", [1071], [True]), ("Integer", [1060], [2])]
+                           ("Boolean", [1043], [True]), ("Integer", [1060], [2])]
     assert type(slave.calls[1][2][0]) is float
 
 

@@ -69,9 +69,10 @@ BAD_STUDIES = [
     # (study text, words the refusal must contain)
     ("[grid]\nFnn = 9.3e3\n", ["'Fnn'", "did you mean Fn"]),
     ("[grid]\nnWheels = [1, 0]\n", ["point 2", "nWheels = 0", "1 <= nWheels <= 64"]),
-    ("[grid]\ntolerance = 2.0\n", ["tolerance = 2.0", "0 <= tolerance <= 1"]),
-    ("[grid]\nFn = -1.0\n", ["Fn = -1.0", "Fn >= 0", "[N/m]"]),
-    ("[grid]\nFn = inf\n", ["Fn = inf", "Fn >= 0 (finite)"]),
+    ("[grid]\ntolerance = 2.0\n", ["tolerance = 2.0", "1e-12 <= tolerance <= 1"]),
+    ("[grid]\ntolerance = 0.0\n", ["tolerance = 0.0", "1e-12 <= tolerance <= 1"]),
+    ("[grid]\nFn = -1.0\n", ["Fn = -1.0", "0 <= Fn <= 1e7", "[N/m]"]),
+    ("[grid]\nFn = inf\n", ["Fn = inf", "0 <= Fn <= 1e7"]),
     ("[grid]\nseed = 1.5\n", ["seed = 1.5", "Integer"]),
     ("[grid]\nseed = true\n", ["seed = True", "not a Boolean"]),
     ("[grid]\nlc = 1e-3\n", ["lc is an output"]),
