@@ -142,7 +142,7 @@ impl Drop for RemovedOnDrop {
 }
 
 #[test]
-fn calls_with_null_or_freed_instances_return_an_error_without_crashing() {
+fn a_null_instance_or_a_null_value_array_is_refused_with_an_error_without_crashing() {
     // SAFETY: NULL is a legal (refused) argument.
     assert_eq!(unsafe { fmi2DoStep(std::ptr::null_mut(), 0.0, 1.0, 1) }, 3);
     let c = instantiate();

@@ -74,9 +74,11 @@ def test_variables_of_the_contract_are_declared_with_their_types(model):
                  "forceResidual"]:
         assert v[name].causality == "output" and v[name].type == "Real", name
     assert v["Nc"].type == "Integer" and v["converged"].type == "Boolean"
-    for i in range(1, 21):
-        assert v[f"pressure[{i}]"].causality == "output"
-        assert v[f"pressureZ[{i}]"].variability == "constant"
+    pressures = [n for n in v if re.fullmatch(r"pressure\[\d+\]", n)]
+    assert pressures, "the model description declares no pressure[i] output"
+    for name in pressures:
+        assert v[name].causality == "output", name
+        assert v[name.replace("pressure", "pressureZ")].variability == "constant", name
     assert v["wheel"].type == "String" and v["wheel"].start == "A46I8V"
     assert v["solver"].type == "Enumeration"
     assert v["nWheels"].type == "Integer" and v["seed"].type == "Integer"
@@ -124,8 +126,13 @@ def test_generation_date_is_the_commit_time_and_the_tool_names_its_version(model
 def test_default_experiment_gives_start_stop_step_and_the_models_tolerance(model):
     experiment = model.description.defaultExperiment
     assert (experiment.startTime, experiment.stopTime, experiment.stepSize) == ("0", "1", "1")
-    # The tolerance hosts read is the start value of the tolerance parameter the model uses.
-    assert float(experiment.tolerance) == float(model.variables["tolerance"].start)
+    # The tolerance hosts read is the one the model uses, the start of its tolerance parameter
+    # (the writer takes the one from the library default, the other through the variable
+    # table), and one that parameter accepts, should a host pass it on.
+    tolerance = model.variables["tolerance"]
+    assert float(experiment.tolerance) == float(tolerance.start)
+    assert tolerance.min is not None and tolerance.max is not None, "tolerance needs a declared range"
+    assert float(tolerance.min) <= float(experiment.tolerance) <= float(tolerance.max)
 
 
 def png_size(data):

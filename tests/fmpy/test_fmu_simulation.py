@@ -2,6 +2,7 @@
 several instances, and fmpy's simulate_fmu with the two depths of cut as an input table."""
 
 import math
+import re
 import threading
 
 import numpy as np
@@ -42,7 +43,9 @@ def test_zero_normal_force_is_legal_and_means_no_contact(model):
     out = model.get(slave)
     assert out["lc"] == 0 and out["Nc"] == 0 and out["NcMean"] == 0
     assert out["deltaMax"] == 0 and out["fGritMax"] == 0 and out["pApparent"] == 0
-    assert all(out[f"pressure[{i}]"] == 0 for i in range(1, 21))
+    pressures = [n for n in model.variables if re.fullmatch(r"pressure\[\d+\]", n)]
+    assert pressures, "the model description declares no pressure[i] output"
+    assert all(out[n] == 0 for n in pressures)
     slave.freeInstance()
 
 

@@ -7,7 +7,7 @@ import pathlib
 import subprocess
 import sys
 
-from conftest import FMU_PATH, target_dir
+from conftest import FMU_PATH, skip_or_fail, target_dir
 
 HERE = pathlib.Path(__file__).resolve().parent
 # GC_LONG_PROCESS_LOADS raises the count for a longer run (docs/ROBUSTNESS.md).
@@ -39,7 +39,9 @@ def test_fresh_copies_loaded_and_freed_in_one_process_leave_no_thread_mapping_or
     # No pthread key (of the process's 1,024) taken per copy.
     assert end["next_thread_key"] == first["next_thread_key"]
     assert end["resident_mib"] - first["resident_mib"] < RESIDENT_GROWTH_MIB, run
-    if first["heap_in_use_mib"] is not None:
-        assert end["heap_in_use_mib"] - first["heap_in_use_mib"] < HEAP_GROWTH_MIB, run
     # Every copy computed the same balanced state, converged.
     assert len(run["distinct_outputs"]) == 1 and run["distinct_outputs"][0][1] is True
+    # Last, as it may not run here: the heap in use is read with glibc's mallinfo2.
+    if first["heap_in_use_mib"] is None:
+        skip_or_fail("the C library has no mallinfo2 (glibc >= 2.33) to measure the heap in use")
+    assert end["heap_in_use_mib"] - first["heap_in_use_mib"] < HEAP_GROWTH_MIB, run

@@ -340,6 +340,8 @@ def test_spark_in_and_spark_out_with_a_constant_contact_stiffness_are_geometric_
     middle = lambda p: np.where((series["machine.passNumber"] == p) & (np.abs(series["machine.tablePosition"] - length / 2) < length / 4))[0]
     force = [series["machine.Fn"][middle(p)].mean() for p in range(int(series["machine.passNumber"].max()))]
     spark_out = value("infeedPasses")
+    # As in the coupled run: five passes from the last infeed pass on, four ratios to check.
+    assert len(force) - spark_out >= 4, f"only {len(force) - spark_out} spark-out passes after the last infeed pass"
     for n in range(spark_out, len(force)):
         assert force[n] / force[n - 1] == pytest.approx(q, rel=0.01), f"spark-out pass {n}"
     # Spark-in: the shortfall a - a_e shrinks by q per pass, from a q in the first pass.
