@@ -1,7 +1,8 @@
 //! The data shipped in `data/` are byte-for-byte copies of the project's shared reference data
 //! (`../shared/data`, or the directory in `GRINDING_CONTACT_SHARED_DATA`). The product itself
 //! never reads `../shared`. Without that directory the test fails, unless `GC_ALLOW_SKIPS=1`
-//! says that a checkout without the shared data is meant (the test then passes, saying so).
+//! says that a checkout without the shared data is meant (the test then passes, and scripts/test
+//! names the skip in its summary).
 
 use std::path::Path;
 
@@ -21,7 +22,15 @@ fn shipped_data_files_equal_the_shared_reference_copies() {
              shared data, or GC_ALLOW_SKIPS=1 to pass without the comparison)",
             shared.display()
         );
-        println!("skipped (GC_ALLOW_SKIPS=1): {} does not exist", shared.display());
+        // libtest captures the output of a passing test: the skip is written where
+        // scripts/test reads it into its summary.
+        let skips = Path::new(env!("CARGO_TARGET_TMPDIR")).join("skips");
+        std::fs::create_dir_all(&skips).expect("the skips directory");
+        let reason = format!(
+            "data_copy: {} does not exist; data/ not compared (GC_ALLOW_SKIPS=1)\n",
+            shared.display()
+        );
+        std::fs::write(skips.join("data_copy.txt"), reason).expect("the skip's record");
         return;
     }
     for name in SHIPPED {
