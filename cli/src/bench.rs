@@ -48,6 +48,8 @@ pub struct WheelBench {
     pub explicit_equilibrium_steps: Option<u64>,
     pub explicit_over_static: Option<f64>,
     pub explicit_over_static_with_factorisation: Option<f64>,
+    /// Wheels of the ensemble built and solved (the model's default).
+    pub ensemble_wheels: u32,
     pub ensemble_build_and_solve_s: f64,
 }
 
@@ -108,10 +110,10 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
     // the window columns it needs (both sides are given the built, spun wheel).
     let with_factorisation = equilibrium_cold_s + wheel.times.factor_s + wheel.times.window_s;
 
-    let mut ensemble = parameters.clone();
-    ensemble.ensemble.wheels = 4;
+    // The default ensemble, as the case's parameters have it.
+    let ensemble_wheels = parameters.ensemble.wheels;
     let start = Instant::now();
-    ContactModel::build_factoring(&ensemble).map_err(err)?.solve(&loads).map_err(err)?;
+    ContactModel::build_factoring(&parameters).map_err(err)?.solve(&loads).map_err(err)?;
     let ensemble_build_and_solve_s = start.elapsed().as_secs_f64();
 
     Ok(WheelBench {
@@ -141,6 +143,7 @@ pub fn bench_wheel(case_name: &str, explicit_equilibrium: bool) -> Result<WheelB
         explicit_equilibrium_steps,
         explicit_over_static: explicit_equilibrium_s.map(|s| s / equilibrium_cold_s),
         explicit_over_static_with_factorisation: explicit_equilibrium_s.map(|s| s / with_factorisation),
+        ensemble_wheels,
         ensemble_build_and_solve_s,
     })
 }
@@ -187,5 +190,6 @@ pub fn print(b: &WheelBench) {
     ) {
         println!("  explicit equilibrium     {s:8.2} s ({n} steps): {r:.0} x the static solve, {f:.1} x it with the factorisation");
     }
-    println!("  4-wheel build + solve    {:8.2} s", b.ensemble_build_and_solve_s);
+    let label = format!("{}-wheel build + solve", b.ensemble_wheels);
+    println!("  {label:<25}{:8.2} s", b.ensemble_build_and_solve_s);
 }

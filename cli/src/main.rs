@@ -13,6 +13,9 @@ use grinding_contact::validation;
 use grinding_contact::{calibration, Error};
 use indicatif::{ProgressBar, ProgressStyle};
 
+/// The validation case `bench` and `peer` measure unless told another.
+const BENCH_CASE: &str = "A46I8V-M-10";
+
 mod bench;
 mod designations;
 mod peer;
@@ -43,7 +46,7 @@ enum Command {
     /// or (with --write) every row of the shipped table's grid.
     Calibrate {
         /// Volume fraction V_g to calibrate (without --write).
-        #[arg(long, default_value_t = 0.48)]
+        #[arg(long, default_value_t = calibration::CalibrationSettings::default().volume_fraction)]
         volume_fraction: f64,
         /// Write the reports as JSON.
         #[arg(long)]
@@ -112,7 +115,7 @@ enum Command {
     /// Print the speed and memory figures of one wheel (docs/BENCHMARKS.md).
     Bench {
         /// The validation case whose wheel and loads are measured.
-        #[arg(long, default_value = "A46I8V-M-10")]
+        #[arg(long, default_value = BENCH_CASE)]
         case: String,
         /// Also time one equilibrium with the explicit solver (slow).
         #[arg(long)]
@@ -125,7 +128,7 @@ enum Command {
     /// optionally write the same run as LAMMPS bpm/rotational input (scripts/bench-peer).
     Peer {
         /// The validation case whose wheel slice is stepped.
-        #[arg(long, default_value = "A46I8V-M-10")]
+        #[arg(long, default_value = BENCH_CASE)]
         case: String,
         /// Number of time steps.
         #[arg(long, default_value_t = 2000)]
@@ -150,7 +153,7 @@ enum Command {
     /// 20 um (docs/VALIDATION.md, "Beyond two wheels").
     Designations {
         /// Number of random wheels per designation.
-        #[arg(long, default_value_t = 4)]
+        #[arg(long, default_value_t = ModelParameters::default().ensemble.wheels)]
         wheels: u32,
         /// Write the rows as JSON.
         #[arg(long)]
