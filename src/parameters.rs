@@ -219,6 +219,22 @@ mod tests {
     }
 
     #[test]
+    fn descriptions_that_quote_a_constant_or_a_default_quote_its_value() {
+        let description = |name: &str| {
+            declared()
+                .iter()
+                .filter_map(|p| p.variable.as_ref())
+                .find(|v| v.name == name)
+                .unwrap_or_else(|| panic!("{name}"))
+                .description
+        };
+        let width = format!("{SLICE_WIDTH_IN_GRAINS:.1} mean grain diameters");
+        assert!(description("b_s").contains(&width), "b_s: {width}");
+        let wheels = format!("the default {} (the paper's)", ModelParameters::default().ensemble.wheels);
+        assert!(description("nWheels").contains(&wheels), "nWheels: {wheels}");
+    }
+
+    #[test]
     fn the_shortest_declared_slice_holds_the_window_and_its_guards() {
         use crate::geometry::{WINDOW_GUARD, WINDOW_HALF_LENGTH};
         assert_eq!(geometry::SHORTEST_SLICE, 2.0 * (WINDOW_HALF_LENGTH + 2.0 * WINDOW_GUARD));
