@@ -45,6 +45,8 @@ pub struct ContactModel {
     wheels: Vec<WheelModel>,
     /// The response map, once built or read (`ContactModel::response_map`).
     map: Option<std::sync::Arc<ResponseMap>>,
+    /// Whether that map was read from the disk cache.
+    map_from_cache: bool,
 }
 
 /// The relative step of the exact mode's derivatives: the loads move along the direction
@@ -161,7 +163,13 @@ impl ContactModel {
                 Ok(wheel)
             })
             .collect::<Result<Vec<_>>>()?;
-        Ok(Self { parameters: given.clone(), resolved: parameters.clone(), wheels, map: None })
+        Ok(Self {
+            parameters: given.clone(),
+            resolved: parameters.clone(),
+            wheels,
+            map: None,
+            map_from_cache: false,
+        })
     }
 
     /// The parameters the model was built from.
@@ -210,6 +218,7 @@ impl ContactModel {
                 crate::cache::CacheLocation::Directory(d) => crate::response::cache::load(d, &key),
                 crate::cache::CacheLocation::Off => None,
             };
+            self.map_from_cache = cached.is_some();
             let map = match cached {
                 Some(map) => map,
                 None => {
@@ -254,7 +263,14 @@ impl ContactModel {
             ));
         }
         self.map = Some(std::sync::Arc::new(map));
+        self.map_from_cache = false;
         Ok(())
+    }
+
+    /// Whether the response map was read from the disk cache (false when it was built, set,
+    /// or not made yet).
+    pub fn response_map_from_cache(&self) -> bool {
+        self.map.is_some() && self.map_from_cache
     }
 
     /// The outputs for `loads` in the model's response mode, and where they came from: exact

@@ -137,9 +137,23 @@ fn a_map_read_from_the_cache_or_built_by_one_thread_is_the_same_map() {
     let cache = dir.to_str().expect("utf-8").to_string();
     let mut first = model(ResponseMode::Map, &cache);
     let built = first.response_map().expect("builds").clone();
+    assert!(!first.response_map_from_cache());
     let mut second = model(ResponseMode::Map, &cache);
     let read = second.response_map().expect("reads").clone();
+    assert!(second.response_map_from_cache(), "the second model reads the first one's map");
     assert_eq!(built, read);
+    // A damaged entry is not served: the map is built again, the same.
+    let entries: Vec<_> = std::fs::read_dir(&dir)
+        .expect("the cache directory")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "gcmap"))
+        .collect();
+    assert_eq!(entries.len(), 1, "{entries:?}");
+    let bytes = std::fs::read(&entries[0]).expect("the entry");
+    std::fs::write(&entries[0], &bytes[..bytes.len() / 2]).expect("truncated");
+    let mut damaged = model(ResponseMode::Map, &cache);
+    assert_eq!(*damaged.response_map().expect("builds again"), built);
+    assert!(!damaged.response_map_from_cache());
     let one_thread = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
     let mut third = model(ResponseMode::Map, "off");
     let alone = one_thread.install(|| third.response_map().expect("builds").clone());

@@ -471,7 +471,13 @@ impl Instance {
                         map.design_points,
                         map.residual,
                         started.elapsed().as_secs_f64(),
-                        if from_state { " (from the restored state)" } else { "" }
+                        if from_state {
+                            " (from the restored state)"
+                        } else if model.response_map_from_cache() {
+                            " (from the disk cache)"
+                        } else {
+                            ""
+                        }
                     ),
                 );
                 if let Some(why) = &map.narrowed {
