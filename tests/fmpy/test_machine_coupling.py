@@ -149,6 +149,10 @@ def test_force_model_defaults_are_the_fit_to_the_papers_a46i8v_medium_cases(syst
     # Eq. 24's k_m, as data/process.csv gives it (N/(mm um) -> N/m^2).
     row = next(line for line in (ROOT / "data" / "process.csv").read_text().splitlines() if ",k_m," in line)
     assert value("machineStiffness") == pytest.approx(float(row.split(",")[2]) * 1e9, rel=1e-12)
+    # The speeds the machine's force model uses are the contact's own defaults.
+    contact = Model(FMU_PATH).variables
+    assert value("cuttingSpeed") == float(contact["v_s"].start)
+    assert value("workSpeed") == float(contact["v_w"].start)
 
 
 def test_unit_mismatch_is_refused_naming_both_units(system, tmp_path):
