@@ -12,16 +12,16 @@ import pathlib
 
 import pytest
 
-from grinding_contact import driver
+from grinding_contact import driver, validation
 from grinding_contact.driver import FMI_DISCARD, FMI_ERROR, FMI_OK, FMI_WARNING, Log  # noqa: F401
 from grinding_contact.paths import FMU_DEFAULT, ROOT, target_dir  # noqa: F401
 
 FMU_PATH = pathlib.Path(os.environ.get("GRINDING_CONTACT_FMU", FMU_DEFAULT))
 
-# Loads of the validation cases A46I8V-M-10 (the library default) and A46I8V-M-20
-# (data/validation_cases.csv), SI.
-LOADS_M10 = {"Fn": 9.3e3, "Ft": 9.3e3 * 0.55, "a": 10e-6}
-LOADS_M20 = {"Fn": 16.4e3, "Ft": 16.4e3 * 0.5, "a": 20e-6}
+# Loads of the validation cases A46I8V-M-10 (the library default) and A46I8V-M-20, SI, as
+# the case-values tool reads them from data/validation_cases.csv.
+LOADS_M10 = validation.case_values("A46I8V-M-10")["inputs"]
+LOADS_M20 = validation.case_values("A46I8V-M-20")["inputs"]
 # The ensemble is not the point of most tests: one wheel keeps initialisation short.
 TEST_PARAMETERS = {"nWheels": 1}
 
