@@ -97,19 +97,7 @@ mod tests {
                 m.geometry.slice_height = m.geometry.slice_height.min(0.25 * x);
                 m.geometry.slice_length = None;
             }
-            // A wide or deep slice holds at most MAX_ELEMENTS grains: the shortest slice, and
-            // for the deepest, grains of F30 in its narrowest slice.
-            "b_s" => m.geometry.slice_length = Some(geometry::SHORTEST_SLICE),
-            "h_s" => {
-                m.geometry.wheel_diameter = WHEEL_DIAMETER_MAX;
-                m.geometry.slice_length = Some(geometry::SHORTEST_SLICE);
-                m.wheel.designation = "A30I8V".into();
-                let d_g = crate::wheel::WheelProperties::from_parameters(&m.wheel)
-                    .expect("F30")
-                    .mean_grain_diameter;
-                m.geometry.slice_width = Some(3.1 * d_g);
-            }
-            "l_s" => m.geometry.wheel_diameter = WHEEL_DIAMETER_MAX,
+            "h_s" | "l_s" => m.geometry.wheel_diameter = WHEEL_DIAMETER_MAX,
             "mapFnMax" => m.response.normal_force_min = m.response.normal_force_min.min(0.5 * x),
             "mapMuMax" => m.response.force_ratio_min = m.response.force_ratio_min.min(0.5 * x),
             "mapAeMax" => m.response.effective_depth_min = m.response.effective_depth_min.min(0.5 * x),

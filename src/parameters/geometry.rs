@@ -21,10 +21,13 @@ pub const SLICE_LENGTH: f64 = 40e-3;
 pub(crate) const SHORTEST_SLICE: f64 = 20e-3;
 
 /// The most elements a slice may hold, estimated as V_g V / (pi d_g^3 / 6) from its volume V
-/// [-]. Eight times the default A60K7V slice (21,800 elements, a single-precision factor of
-/// 229 MiB): its factor grows with about the 1.5th power of the element count (93 MiB for
-/// A46I8V's 12,000), so a body at the bound needs about 5 GiB for the two factors built at a
-/// time, and beyond some size an allocation fails, which aborts the process (a host's too).
+/// [-]. Above the largest body of the claimed range with the paper's geometry (mesh 120 at
+/// structure 4, the whole chord: about 141,000) and eight times the default A60K7V slice
+/// (21,800 elements, a single-precision factor of 229 MiB). The factor grows with about the
+/// 1.5th power of the element count (93 MiB for A46I8V's 12,000), so a body at the bound
+/// needs about 5 GiB per factor and 10 GiB for the two built at a time. Without a bound the
+/// declared ranges allow 10^9 elements, whose allocation would fail and abort the process (a
+/// host's too).
 pub const MAX_ELEMENTS: f64 = 175_000.0;
 
 parameter_group! {

@@ -111,7 +111,31 @@ impl ModelParameters {
             )?;
         }
         p.check()?;
+        p.check_size()?;
         Ok(Valid(p))
+    }
+
+    /// The number of elements the slice holds, estimated as V_g V / (pi d_g^3 / 6), against
+    /// [`MAX_ELEMENTS`]: checked last, so that a designation outside the rule of the per-wheel
+    /// defaults is named as such first.
+    fn check_size(&self) -> Result<()> {
+        let properties = WheelProperties::from_parameters(&self.wheel)?;
+        let d_g = properties.mean_grain_diameter;
+        let slice = Slice::new(self, d_g)?;
+        let elements = estimated_elements(&slice, properties.volume_fraction, d_g);
+        if elements > MAX_ELEMENTS {
+            return Err(SLICE_LENGTH.error(
+                self.geometry.slice_length.unwrap_or(0.0),
+                format!(
+                    "a slice of at most {MAX_ELEMENTS} elements: this one ({} x {} m, {} m long) holds about {elements:.0} grains of d_g = {d_g} m at V_g = {}; shorten it, or narrow b_s or lower h_s",
+                    slice.width,
+                    slice.height,
+                    2.0 * slice.half_length,
+                    properties.volume_fraction
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Checks every parameter once, with its field's path in the error: first each declared
@@ -149,22 +173,8 @@ impl ModelParameters {
         if !within(table.poisson_ratios(), properties.poisson_ratio) {
             return Err(POISSON_RATIO.error(properties.poisson_ratio, grid(table.poisson_ratios())));
         }
-        // The slice: b_s, h_s and its length, against d_g and d_s, and the elements it holds.
-        let slice = Slice::new(self, d_g)?;
-        let elements =
-            properties.volume_fraction * slice.volume() / (std::f64::consts::PI / 6.0 * d_g.powi(3));
-        if elements > MAX_ELEMENTS {
-            return Err(SLICE_LENGTH.error(
-                self.geometry.slice_length.unwrap_or(0.0),
-                format!(
-                    "a slice of at most {MAX_ELEMENTS} elements: this one ({} x {} m, {} m long) holds about {elements:.0} grains of d_g = {d_g} m at V_g = {}; shorten it, or narrow b_s or lower h_s",
-                    slice.width,
-                    slice.height,
-                    2.0 * slice.half_length,
-                    properties.volume_fraction
-                ),
-            ));
-        }
+        // The slice: b_s, h_s and its length, against d_g and d_s.
+        Slice::new(self, d_g)?;
 
         // The setting itself; the environment's default location is the cache's concern.
         if !self.packing.cache.is_empty() {
@@ -205,6 +215,12 @@ impl ModelParameters {
     }
 }
 
+/// The elements `slice` holds with grains of mean diameter `d_g` at volume fraction `v_g`:
+/// V_g V / (pi d_g^3 / 6) [-].
+fn estimated_elements(slice: &Slice, v_g: f64, d_g: f64) -> f64 {
+    v_g * slice.volume() / (std::f64::consts::PI / 6.0 * d_g.powi(3))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -227,35 +243,46 @@ mod tests {
 
     #[test]
     fn a_slice_of_more_elements_than_the_bound_is_refused_under_its_length() {
-        // The validation bodies pass, the whole chord of the finer wheel too (about 44,000).
-        for designation in ["A46I8V", "A60K7V"] {
+        // Every body of the claimed range with the paper's geometry passes: the validation
+        // wheels cut and whole, and the finest mesh at every structure over the whole chord.
+        let mut largest = 0.0f64;
+        let structures = (4..=12).map(|s| format!("A120K{s}V"));
+        for designation in ["A46I8V".to_string(), "A60K7V".to_string()].into_iter().chain(structures) {
             for l_s in [Some(crate::parameters::SLICE_LENGTH), None] {
-                let p = with_slice(designation, 0.3, None, 5.1e-3, l_s);
-                assert!(p.check().is_ok(), "{designation}, l_s = {l_s:?}");
+                let p = with_slice(&designation, 0.3, None, 5.1e-3, l_s);
+                let resolved = p.resolved().unwrap_or_else(|e| panic!("{designation}, l_s = {l_s:?}: {e}"));
+                let w = WheelProperties::from_parameters(&resolved.wheel).unwrap();
+                let slice = Slice::new(&resolved, w.mean_grain_diameter).unwrap();
+                largest = largest.max(estimated_elements(&slice, w.volume_fraction, w.mean_grain_diameter));
             }
         }
+        assert!(largest < MAX_ELEMENTS);
         // The largest the declared ranges allow: a 2 m wheel, a 50 mm wide, 0.5 m deep chord.
         let huge = with_slice("A120K7V", 2.0, Some(50e-3), 0.5, None);
-        let message = huge.check().unwrap_err().to_string();
+        let message = huge.resolved().unwrap_err().to_string();
         assert!(message.contains("slice_length_m") && message.contains("= 0"), "{message}");
         assert!(message.contains(&format!("at most {MAX_ELEMENTS} elements")), "{message}");
         // The same with a length: refused under the length given.
         let long = with_slice("A46I8V", 2.0, Some(20e-3), 0.2, Some(1.5));
-        let message = long.check().unwrap_err().to_string();
+        let message = long.resolved().unwrap_err().to_string();
         assert!(message.contains("slice_length_m = 1.5"), "{message}");
         // Just inside and just outside the bound, by the width of a 40 mm slice of A46I8V.
-        let d_g = WheelProperties::from_parameters(&ModelParameters::default().wheel).unwrap();
+        let w = WheelProperties::from_parameters(&ModelParameters::default().wheel).unwrap();
         let count = |b_s: f64| {
             let p = with_slice("A46I8V", 0.3, Some(b_s), 5.1e-3, Some(40e-3));
-            let slice = Slice::new(&p, d_g.mean_grain_diameter).unwrap();
-            d_g.volume_fraction * slice.volume()
-                / (std::f64::consts::PI / 6.0 * d_g.mean_grain_diameter.powi(3))
+            let slice = Slice::new(&p, w.mean_grain_diameter).unwrap();
+            estimated_elements(&slice, w.volume_fraction, w.mean_grain_diameter)
         };
-        let default_width = crate::parameters::SLICE_WIDTH_IN_GRAINS * d_g.mean_grain_diameter;
+        let default_width = crate::parameters::SLICE_WIDTH_IN_GRAINS * w.mean_grain_diameter;
         // The estimate against what a packing holds: 12,500 for the 12,014 elements of seed 1.
         assert!((count(default_width) / 12_014.0 - 1.0).abs() < 0.05);
         let widest = default_width * MAX_ELEMENTS / count(default_width);
-        assert!(with_slice("A46I8V", 0.3, Some(0.99 * widest), 5.1e-3, Some(40e-3)).check().is_ok());
-        assert!(with_slice("A46I8V", 0.3, Some(1.01 * widest), 5.1e-3, Some(40e-3)).check().is_err());
+        assert!(widest < 50e-3, "the bound is reached within b_s's range");
+        assert!(with_slice("A46I8V", 0.3, Some(0.99 * widest), 5.1e-3, Some(40e-3)).resolved().is_ok());
+        assert!(with_slice("A46I8V", 0.3, Some(1.01 * widest), 5.1e-3, Some(40e-3)).resolved().is_err());
+        // A designation outside the claimed range is named as such, before its size.
+        let fine = with_slice("A220K7V", 0.3, None, 5.1e-3, Some(40e-3));
+        let message = fine.resolved().unwrap_err().to_string();
+        assert!(message.contains("A220K7V") && message.contains("mesh"), "{message}");
     }
 }
