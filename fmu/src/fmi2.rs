@@ -215,8 +215,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
     // SAFETY: non-NULL, points to the host's callback struct; copied here.
     let f = unsafe { &*functions };
     let host = Host { logger: f.logger, environment: f.componentEnvironment };
+    // SAFETY: NULL or a NUL-terminated string of the host's.
+    let name = unsafe { string(instanceName) }.unwrap_or_default();
     let result = catch_unwind(AssertUnwindSafe(|| {
-        let name = unsafe { string(instanceName) }.unwrap_or_default();
         if name.is_empty() {
             log_without_instance(
                 &host,
@@ -274,7 +275,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     result.unwrap_or_else(|panic| {
         log_without_instance(
             &host,
-            "",
+            &name,
             &format!(
                 "fmi2Instantiate: internal error (panic: {}); no instance was made",
                 panic_message(&*panic)
@@ -761,7 +762,9 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     })
 }
 
-#[cfg(test)]
+// The recording logger is reached through the variadic logger type, which is sound on the
+// x86-64 System V ABI (see `record`).
+#[cfg(all(test, target_arch = "x86_64", target_os = "linux"))]
 mod tests {
     use super::*;
     use std::sync::Mutex;
@@ -820,17 +823,22 @@ mod tests {
                 1,
             );
             assert!(!c.is_null());
-            // The smallest legal wheel (the torture test's base configuration).
-            let reals = [(vr("b_s"), 1.4e-3), (vr("h_s"), 1.4e-3), (vr("d_s"), 0.1)];
-            for (r, v) in reals {
-                assert_eq!(fmi2SetReal(c, &r, 1, &v), status::OK);
-            }
-            assert_eq!(fmi2SetInteger(c, &vr("nWheels"), 1, &1), status::OK);
-            assert_eq!(fmi2SetString(c, &vr("packingCache"), 1, &cache_c.as_ptr()), status::OK);
-            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), status::OK);
-            assert_eq!(fmi2EnterInitializationMode(c), status::OK);
-            assert_eq!(fmi2ExitInitializationMode(c), status::OK);
+            let initialise = |c: fmi2Component| {
+                // The smallest legal wheel (the torture test's base configuration).
+                let reals = [(vr("b_s"), 1.4e-3), (vr("h_s"), 1.4e-3), (vr("d_s"), 0.1)];
+                for (r, v) in reals {
+                    assert_eq!(fmi2SetReal(c, &r, 1, &v), status::OK);
+                }
+                assert_eq!(fmi2SetInteger(c, &vr("nWheels"), 1, &1), status::OK);
+                assert_eq!(fmi2SetString(c, &vr("packingCache"), 1, &cache_c.as_ptr()), status::OK);
+                assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), status::OK);
+                assert_eq!(fmi2EnterInitializationMode(c), status::OK);
+                assert_eq!(fmi2ExitInitializationMode(c), status::OK);
+            };
+            initialise(c);
             assert!((*(c as *mut Instance)).has_model());
+            let mut state: fmi2FMUstate = std::ptr::null_mut();
+            assert_eq!(fmi2GetFMUstate(c, &mut state), status::OK);
 
             let result = guarded(c, Call::DoStep, |_| panic!("injected by the test"));
             assert_eq!(result, status::ERROR);
@@ -842,10 +850,22 @@ mod tests {
                 said.contains("fmi2DoStep: internal error (panic: injected by the test)"),
                 "the panic is logged with its function and message: {said}"
             );
-            // In the Error phase only the calls that may recover are taken.
+            // In the Error phase only the calls that may recover are taken, and nothing is
+            // built from the parameters the panic may have left half-set.
             assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), status::ERROR);
+            let (unknown, known, seed, mut value) = (vr("lc"), vr("Fn"), 1.0, 0.0);
+            let derivative = fmi2GetDirectionalDerivative(c, &unknown, 1, &known, 1, &seed, &mut value);
+            assert_eq!(derivative, status::ERROR);
+            assert!(!(*(c as *mut Instance)).has_model());
+            // A state taken before the panic restores the model and the step goes on.
+            assert_eq!(fmi2SetFMUstate(c, state), status::OK);
+            assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), status::OK);
+            assert_eq!(fmi2FreeFMUstate(c, &mut state), status::OK);
+            // After fmi2Reset the model is built again.
+            assert_eq!(guarded(c, Call::DoStep, |_| panic!("again")), status::ERROR);
             assert_eq!(fmi2Reset(c), status::OK);
-            assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), status::OK);
+            initialise(c);
+            assert!((*(c as *mut Instance)).has_model());
             fmi2FreeInstance(c);
         }
         let _ = std::fs::remove_dir_all(cache);

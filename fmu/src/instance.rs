@@ -408,6 +408,10 @@ impl Instance {
     /// map). The state is left as it was on error. Returns whether a model was built.
     fn ensure_model(&mut self) -> Result<bool, String> {
         let needs_build = self.model.as_ref().is_none_or(|m| *m.parameters() != self.parameters);
+        if needs_build && self.phase == Phase::Error {
+            // After a panic the parameters may be half-set: nothing is built from them.
+            return Err("the instance is in the Error phase after an internal error: call fmi2Reset or fmi2SetFMUstate first".into());
+        }
         if needs_build {
             if let Some((parameters, message)) = &self.failed_build {
                 if *parameters == self.parameters {
