@@ -41,7 +41,7 @@ INDEXED = re.compile(r"^(\w+)\[(\d+)\]$")
 def release_binary(name):
     path = target_dir() / "release" / name
     if not path.is_file():
-        raise SystemExit(f"validate_fmu: {path} not found: cargo build --release --workspace first")
+        raise SystemExit(f"{path} not found: cargo build --release --workspace first")
     return path
 
 

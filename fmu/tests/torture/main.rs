@@ -460,6 +460,11 @@ fn main() {
                 println!("torture: test");
                 return;
             }
+            // `cargo test -- --ignored` (scripts/test --slow) runs the ignored tests only:
+            // this one is not ignored, and has run already.
+            if std::env::args().any(|a| a == "--ignored") {
+                return;
+            }
             parent()
         }
     }
