@@ -578,6 +578,10 @@ impl Instance {
         }
         self.phase = Phase::StepComplete;
         self.log(status::OK, category::EVENTS, "initialised: outputs valid at the start time");
+        if let Some(o) = &self.outputs {
+            let wheels = self.parameters.ensemble.wheels.saturating_sub(o.unconverged_wheels);
+            self.log(status::OK, category::SOLVER, &standard_error_note(o, wheels));
+        }
         self.convergence_status("fmi2ExitInitializationMode")
     }
 
@@ -751,6 +755,29 @@ impl Instance {
 
 /// The per-wheel values a build used and where each came from (given, or the designation's:
 /// docs/MODEL.md section 5), for the log.
+/// What the ensemble's l_c carries at the start: its standard error std / sqrt(n) over the
+/// `wheels` that converged, and how many wheels would bring it to 3% (std / 3%)^2.
+fn standard_error_note(o: &ContactOutputs, wheels: u32) -> String {
+    if wheels < 2 || o.contact_length <= 0.0 {
+        return format!(
+            "lc = {:e} m from {wheels} wheel(s): no standard error (it needs nWheels >= 2 and a contact)",
+            o.contact_length
+        );
+    }
+    let error = o.contact_length_std / f64::from(wheels).sqrt();
+    let relative = error / o.contact_length;
+    // Rounded up, past the rounding of the ratio (a ratio of exactly 4 takes 16 wheels).
+    let needed = ((o.contact_length_std / o.contact_length / 0.03).powi(2) - 1e-9).ceil().max(2.0);
+    // No percent sign: the host's logger takes the message as a printf format.
+    format!(
+        "lc = {:.4e} m, standard error {:.2e} m ({:.1} per cent) over {wheels} wheels; by their scatter a standard error of 3 per cent takes about {needed} wheels at these loads (nWheels, at most {})",
+        o.contact_length,
+        error,
+        100.0 * relative,
+        grinding_contact::parameters::MAX_WHEELS
+    )
+}
+
 fn per_wheel_values(given: &ModelParameters, resolved: &ModelParameters) -> String {
     let source = |was_given: bool| if was_given { "given" } else { "from the designation" };
     let d = &given.dressing;
@@ -783,6 +810,25 @@ fn per_wheel_values(given: &ModelParameters, resolved: &ModelParameters) -> Stri
 mod tests {
     use super::*;
     use grinding_contact::Error;
+
+    #[test]
+    fn the_start_note_gives_the_standard_error_of_lc_and_the_wheels_for_three_percent() {
+        let mut o: ContactOutputs = serde_json::from_value(serde_json::json!({
+            "contact_length": 3.0e-3, "contact_length_std": 0.36e-3, "geometric_contact_length": 1.3e-3,
+            "effective_depth": 1e-5, "peak_penetration": 7e-6, "peak_penetration_std": 1e-6,
+            "deflection_max": 2e-6, "deflection_mean": 1e-6, "contacts_mean": 19.0, "grain_density": 2.4e6,
+            "force_mean": 1.2, "force_max": 2.0, "apparent_pressure": 3e6, "contact_stiffness": 1e12,
+            "residual": 1e-7, "converged": true, "unconverged_wheels": 0, "tip_overloaded": false,
+            "pressure_profile": vec![0.0; grinding_contact::model::PRESSURE_PROFILE_POINTS],
+        }))
+        .expect("outputs");
+        // std 12% of l_c: 6.0% over 4 wheels, (12 / 3)^2 = 16 wheels for 3%.
+        let note = standard_error_note(&o, 4);
+        assert!(note.contains("(6.0 per cent) over 4 wheels") && note.contains("about 16 wheels"), "{note}");
+        assert!(standard_error_note(&o, 1).contains("no standard error"));
+        o.contact_length = 0.0;
+        assert!(standard_error_note(&o, 4).contains("no standard error"));
+    }
 
     #[test]
     fn library_errors_are_traced_to_the_fmu_variable_of_their_field() {
