@@ -365,7 +365,7 @@ fn run(command: Command) -> Result<(), String> {
             let built = start.elapsed().as_secs_f64();
             let outputs = model.solve(&loads).map_err(|e| e.to_string())?;
             let solved = start.elapsed().as_secs_f64() - built;
-            print_outputs(&outputs);
+            print_outputs(&outputs, parameters.ensemble.wheels);
             println!("build {built:.2} s, solve {solved:.3} s");
             if let Some(path) = json {
                 write_json(&path, &outputs)?;
@@ -541,12 +541,20 @@ fn print_body_report(r: &BodyReport, paper_elements: Option<f64>) {
     println!("  build (pack + bond)    {:.2} s", r.build_s);
 }
 
-fn print_outputs(o: &grinding_contact::model::ContactOutputs) {
-    println!("contact length l_c       {:.3} ± {:.3} mm", o.contact_length * 1e3, o.contact_length_std * 1e3);
+/// The outputs of an ensemble of `wheels` (of which `o.unconverged_wheels` are left out): a mean
+/// with the per-wheel standard deviation, and for l_c its standard error too.
+fn print_outputs(o: &grinding_contact::model::ContactOutputs, wheels: u32) {
+    let n = wheels.saturating_sub(o.unconverged_wheels).max(1);
+    println!(
+        "contact length l_c       {:.3} mm, std {:.3} mm over {n} wheels, standard error {:.3} mm",
+        o.contact_length * 1e3,
+        o.contact_length_std * 1e3,
+        o.contact_length_std * 1e3 / f64::from(n).sqrt()
+    );
     println!("geometric length l_g     {:.3} mm", o.geometric_contact_length * 1e3);
     println!("effective depth a_e      {:.2} um", o.effective_depth * 1e6);
     println!(
-        "max penetration dMAX     {:.2} ± {:.2} um",
+        "max penetration dMAX     {:.2} um, std {:.2} um",
         o.peak_penetration * 1e6,
         o.peak_penetration_std * 1e6
     );
