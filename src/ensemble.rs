@@ -87,6 +87,16 @@ fn mean_std(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (mean, var.sqrt())
 }
 
+/// The wheels the means of `outputs` are over, of an ensemble of `wheels`: those that
+/// converged, or all of them when none did ([`summarise`]).
+pub fn wheels_of_the_means(outputs: &ContactOutputs, wheels: u32) -> u32 {
+    if outputs.unconverged_wheels >= wheels {
+        wheels
+    } else {
+        wheels - outputs.unconverged_wheels
+    }
+}
+
 /// Ensemble outputs from the wheel results (means over the converged wheels, in wheel order;
 /// over all of them if none converged).
 pub(crate) fn summarise(

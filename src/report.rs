@@ -106,7 +106,7 @@ pub fn case_row(
         l_c_mm: outputs.contact_length * 1e3,
         l_c_std_mm: outputs.contact_length_std * 1e3,
         l_c_sem_mm: outputs.contact_length_std * 1e3
-            / f64::from((parameters.ensemble.wheels - outputs.unconverged_wheels).max(1)).sqrt(),
+            / f64::from(crate::ensemble::wheels_of_the_means(outputs, parameters.ensemble.wheels)).sqrt(),
         wheels: parameters.ensemble.wheels,
         unconverged_wheels: outputs.unconverged_wheels,
         l_g_mm: outputs.geometric_contact_length * 1e3,

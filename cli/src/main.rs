@@ -541,15 +541,20 @@ fn print_body_report(r: &BodyReport, paper_elements: Option<f64>) {
     println!("  build (pack + bond)    {:.2} s", r.build_s);
 }
 
-/// The outputs of an ensemble of `wheels` (of which `o.unconverged_wheels` are left out): a mean
-/// with the per-wheel standard deviation, and for l_c its standard error too.
+/// The outputs of an ensemble of `wheels`: means over the wheels that converged (all of them
+/// when none did), with the per-wheel standard deviation, and for l_c its standard error.
 fn print_outputs(o: &grinding_contact::model::ContactOutputs, wheels: u32) {
-    let n = wheels.saturating_sub(o.unconverged_wheels).max(1);
+    let n = grinding_contact::ensemble::wheels_of_the_means(o, wheels);
+    let over = if n == 1 { "1 wheel".to_string() } else { format!("{n} wheels") };
+    let error = if n >= 2 {
+        format!(", standard error {:.3} mm", o.contact_length_std * 1e3 / f64::from(n).sqrt())
+    } else {
+        String::new()
+    };
     println!(
-        "contact length l_c       {:.3} mm, std {:.3} mm over {n} wheels, standard error {:.3} mm",
+        "contact length l_c       {:.3} mm, std {:.3} mm over {over}{error}",
         o.contact_length * 1e3,
-        o.contact_length_std * 1e3,
-        o.contact_length_std * 1e3 / f64::from(n).sqrt()
+        o.contact_length_std * 1e3
     );
     println!("geometric length l_g     {:.3} mm", o.geometric_contact_length * 1e3);
     println!("effective depth a_e      {:.2} um", o.effective_depth * 1e6);

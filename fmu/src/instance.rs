@@ -131,6 +131,9 @@ pub struct Instance {
     /// Whether the last loads solved lay outside the map's envelope (its warning is given
     /// when they leave it, not at every step outside).
     outside_envelope: bool,
+    /// Whether the last solve's outputs came from the response map (its fit of the scatter),
+    /// not from exact solves.
+    from_map: bool,
     /// Strings returned by fmi2GetString, valid until the next call.
     strings: Vec<CString>,
     /// The threads that build and solve the model: the instance's own, joined when it is
@@ -232,6 +235,7 @@ impl Instance {
             output_derivatives: None,
             pending_map: None,
             outside_envelope: false,
+            from_map: false,
             strings: Vec::new(),
             workers: Workers::default(),
         }
@@ -547,6 +551,7 @@ impl Instance {
             self.log(status::OK, category::SOLVER, "the loads are back inside the response map's envelope");
         }
         self.outside_envelope = outside;
+        self.from_map = source == Source::Map;
         self.log(
             status::OK,
             category::SOLVER,
@@ -579,8 +584,8 @@ impl Instance {
         self.phase = Phase::StepComplete;
         self.log(status::OK, category::EVENTS, "initialised: outputs valid at the start time");
         if let Some(o) = &self.outputs {
-            let wheels = self.parameters.ensemble.wheels.saturating_sub(o.unconverged_wheels);
-            self.log(status::OK, category::SOLVER, &standard_error_note(o, wheels));
+            let note = standard_error_note(o, self.parameters.ensemble.wheels, self.from_map);
+            self.log(status::OK, category::SOLVER, &note);
         }
         self.convergence_status("fmi2ExitInitializationMode")
     }
@@ -689,6 +694,7 @@ impl Instance {
         self.input_derivatives = ZERO_LOADS;
         self.output_derivatives = None;
         self.outside_envelope = false;
+        self.from_map = false;
         self.log(status::OK, category::EVENTS, "reset");
         status::OK
     }
@@ -742,6 +748,7 @@ impl Instance {
         self.output_derivatives = d.output_derivatives.clone();
         self.pending_map = d.response_map.clone().map(|map| (d.parameters.clone(), map));
         self.outside_envelope = false;
+        self.from_map = false;
         self.solved_for = None;
         self.dirty = d.outputs_stale || self.outputs.is_none();
         self.log(status::OK, category::EVENTS, &format!("FMU state restored at t = {}", self.time));
@@ -753,31 +760,42 @@ impl Instance {
     }
 }
 
-/// The per-wheel values a build used and where each came from (given, or the designation's:
-/// docs/MODEL.md section 5), for the log.
-/// What the ensemble's l_c carries at the start: its standard error std / sqrt(n) over the
-/// `wheels` that converged, and how many wheels would bring it to 3% (std / 3%)^2.
-fn standard_error_note(o: &ContactOutputs, wheels: u32) -> String {
-    if wheels < 2 || o.contact_length <= 0.0 {
+/// What the ensemble's l_c carries at the start: its standard error std / sqrt(n) over the n
+/// wheels of the means (those that converged; all of them when none did), and how many wheels
+/// would bring it to 3%, (std / 3%)^2. From the map, the std is the map's fit of the scatter.
+fn standard_error_note(o: &ContactOutputs, ensemble: u32, from_map: bool) -> String {
+    let n = grinding_contact::ensemble::wheels_of_the_means(o, ensemble);
+    let valid = o.contact_length > 0.0 && o.contact_length_std.is_finite() && o.contact_length.is_finite();
+    if n < 2 || !valid {
         return format!(
-            "lc = {:e} m from {wheels} wheel(s): no standard error (it needs nWheels >= 2 and a contact)",
+            "lc = {:e} m from {n} wheel(s): no standard error (it needs nWheels >= 2 and a contact)",
             o.contact_length
         );
     }
-    let error = o.contact_length_std / f64::from(wheels).sqrt();
+    let error = o.contact_length_std / f64::from(n).sqrt();
     let relative = error / o.contact_length;
     // Rounded up, past the rounding of the ratio (a ratio of exactly 4 takes 16 wheels).
     let needed = ((o.contact_length_std / o.contact_length / 0.03).powi(2) - 1e-9).ceil().max(2.0);
-    // No percent sign: the host's logger takes the message as a printf format.
+    let advice = if needed <= f64::from(grinding_contact::parameters::MAX_WHEELS) {
+        format!("about {needed} wheels at these loads (nWheels)")
+    } else {
+        format!(
+            "about {needed} wheels at these loads, more than nWheels allows ({})",
+            grinding_contact::parameters::MAX_WHEELS
+        )
+    };
+    let converged = if o.unconverged_wheels >= ensemble { ", none converged" } else { "" };
+    let source = if from_map { " (the response map's fit of the scatter)" } else { "" };
+    // "per cent", not the sign: the message is escaped for printf-style loggers (% -> %%),
+    // which a host that shows it unformatted prints doubled.
     format!(
-        "lc = {:.4e} m, standard error {:.2e} m ({:.1} per cent) over {wheels} wheels; by their scatter a standard error of 3 per cent takes about {needed} wheels at these loads (nWheels, at most {})",
-        o.contact_length,
-        error,
-        100.0 * relative,
-        grinding_contact::parameters::MAX_WHEELS
+        "lc = {:.4e} m, standard error {:.2e} m ({:.1} per cent) over {n} wheels{converged}{source}; by this scatter a standard error of 3 per cent takes {advice}",
+        o.contact_length, error, 100.0 * relative,
     )
 }
 
+/// The per-wheel values a build used and where each came from (given, or the designation's:
+/// docs/MODEL.md section 5), for the log.
 fn per_wheel_values(given: &ModelParameters, resolved: &ModelParameters) -> String {
     let source = |was_given: bool| if was_given { "given" } else { "from the designation" };
     let d = &given.dressing;
@@ -823,11 +841,23 @@ mod tests {
         }))
         .expect("outputs");
         // std 12% of l_c: 6.0% over 4 wheels, (12 / 3)^2 = 16 wheels for 3%.
-        let note = standard_error_note(&o, 4);
-        assert!(note.contains("(6.0 per cent) over 4 wheels") && note.contains("about 16 wheels"), "{note}");
-        assert!(standard_error_note(&o, 1).contains("no standard error"));
-        o.contact_length = 0.0;
-        assert!(standard_error_note(&o, 4).contains("no standard error"));
+        let note = standard_error_note(&o, 4, false);
+        assert!(note.contains("(6.0 per cent) over 4 wheels;") && note.contains("about 16 wheels"), "{note}");
+        assert!(standard_error_note(&o, 4, true).contains("over 4 wheels (the response map's fit"));
+        assert!(standard_error_note(&o, 1, false).contains("no standard error"));
+        // Unconverged wheels are left out of the means, unless none converged.
+        o.unconverged_wheels = 1;
+        assert!(standard_error_note(&o, 4, false).contains("over 3 wheels;"));
+        o.unconverged_wheels = 4;
+        assert!(standard_error_note(&o, 4, false).contains("over 4 wheels, none converged"));
+        o.unconverged_wheels = 0;
+        // A scatter no ensemble of nWheels can average to 3%.
+        o.contact_length_std = 1.0e-3;
+        assert!(standard_error_note(&o, 4, false).contains("more than nWheels allows"));
+        for bad in [0.0, f64::NAN] {
+            o.contact_length = bad;
+            assert!(standard_error_note(&o, 4, false).contains("no standard error"));
+        }
     }
 
     #[test]
