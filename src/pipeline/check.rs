@@ -142,7 +142,8 @@ impl ModelParameters {
     /// value that is used against its declared range, then the rules between fields: the wheel
     /// (the designation and the bulk overrides against its grain size), the slice against the
     /// wheel, the dressing, the process, the explicit solver and the response map's envelope.
-    /// The build and the solves take parameters that passed.
+    /// The build and the solves take parameters that passed, through [`ModelParameters::resolved`]
+    /// (which checks the size of the slice last).
     pub fn check(&self) -> Result<()> {
         for p in crate::parameters::declared() {
             if (p.applies)(self) {

@@ -463,6 +463,7 @@ fn main() {
             // `cargo test -- --ignored` (scripts/test --slow) runs the ignored tests only:
             // this one is not ignored, and has run already.
             if std::env::args().any(|a| a == "--ignored") {
+                eprintln!("torture: not ignored, so not run under --ignored");
                 return;
             }
             parent()
