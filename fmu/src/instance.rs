@@ -128,12 +128,10 @@ pub struct Instance {
     /// A response map from a deserialised state, used when the model of its parameters is
     /// rebuilt (instead of building the map again).
     pending_map: Option<(ModelParameters, ResponseMap)>,
-    /// Whether the last loads solved lay outside the map's envelope (its warning is given
-    /// when they leave it, not at every step outside).
-    outside_envelope: bool,
-    /// Whether the last solve's outputs came from the response map (its fit of the scatter),
-    /// not from exact solves.
-    from_map: bool,
+    /// Where the last solve's outputs came from (None before it, and after a reset or a
+    /// restore): the map's envelope warning is given when the loads leave it, not at every
+    /// step outside, and the start note names the map's fit of the scatter.
+    source: Option<Source>,
     /// Strings returned by fmi2GetString, valid until the next call.
     strings: Vec<CString>,
     /// The threads that build and solve the model: the instance's own, joined when it is
@@ -234,8 +232,7 @@ impl Instance {
             input_derivatives: ZERO_LOADS,
             output_derivatives: None,
             pending_map: None,
-            outside_envelope: false,
-            from_map: false,
+            source: None,
             strings: Vec::new(),
             workers: Workers::default(),
         }
@@ -538,20 +535,18 @@ impl Instance {
                 variable_of(&self.variables, &e)
             )
         })?;
-        let outside = matches!(source, Source::OutsideEnvelope(_));
+        let was_outside = matches!(self.source, Some(Source::OutsideEnvelope(_)));
         if let Source::OutsideEnvelope(why) = &source {
-            if !self.outside_envelope {
+            if !was_outside {
                 self.log(
                     status::WARNING,
                     category::WARNING,
                     &format!("the loads left the response map's envelope ({why}): solved exactly until they return (a staircase in the loads; widen the envelope with mapFnMin..mapAeMax)"),
                 );
             }
-        } else if self.outside_envelope && source == Source::Map {
+        } else if was_outside && source == Source::Map {
             self.log(status::OK, category::SOLVER, "the loads are back inside the response map's envelope");
         }
-        self.outside_envelope = outside;
-        self.from_map = source == Source::Map;
         self.log(
             status::OK,
             category::SOLVER,
@@ -569,6 +564,7 @@ impl Instance {
                 outputs.converged
             ),
         );
+        self.source = Some(source);
         Ok(outputs)
     }
 
@@ -584,7 +580,8 @@ impl Instance {
         self.phase = Phase::StepComplete;
         self.log(status::OK, category::EVENTS, "initialised: outputs valid at the start time");
         if let Some(o) = &self.outputs {
-            let note = standard_error_note(o, self.parameters.ensemble.wheels, self.from_map);
+            let from_map = self.source == Some(Source::Map);
+            let note = standard_error_note(o, self.parameters.ensemble.wheels, from_map);
             self.log(status::OK, category::SOLVER, &note);
         }
         self.convergence_status("fmi2ExitInitializationMode")
@@ -693,8 +690,7 @@ impl Instance {
         self.dirty = true;
         self.input_derivatives = ZERO_LOADS;
         self.output_derivatives = None;
-        self.outside_envelope = false;
-        self.from_map = false;
+        self.source = None;
         self.log(status::OK, category::EVENTS, "reset");
         status::OK
     }
@@ -747,8 +743,7 @@ impl Instance {
         self.input_derivatives = d.input_derivatives.unwrap_or(ZERO_LOADS);
         self.output_derivatives = d.output_derivatives.clone();
         self.pending_map = d.response_map.clone().map(|map| (d.parameters.clone(), map));
-        self.outside_envelope = false;
-        self.from_map = false;
+        self.source = None;
         self.solved_for = None;
         self.dirty = d.outputs_stale || self.outputs.is_none();
         self.log(status::OK, category::EVENTS, &format!("FMU state restored at t = {}", self.time));
